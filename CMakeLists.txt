@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.25)
+project(nadir VERSION 0.1.0 LANGUAGES CXX)
+
+# nadir: largest disturbance a power system takes while its frequency meets the grid code.
+# One library per folder, dependencies one way: stl (no numerical library) <- engine -> sim.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(NADIR_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(NADIR_BUILD_BENCH "Build the Google Benchmark programs" ON)
+set(NADIR_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,undefined' or 'thread'")
+
+if(NADIR_SANITIZE)
+  add_compile_options(-fsanitize=${NADIR_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${NADIR_SANITIZE})
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# Version string with the git commit; re-configured when HEAD moves so it never goes stale.
+find_package(Git QUIET)
+set(NADIR_GIT_COMMIT "unknown")
+if(GIT_FOUND AND EXISTS ${CMAKE_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                  OUTPUT_VARIABLE NADIR_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                  ERROR_QUIET RESULT_VARIABLE _git_rc)
+  if(NOT _git_rc EQUAL 0)
+    set(NADIR_GIT_COMMIT "unknown")
+  endif()
+  execute_process(COMMAND ${GIT_EXECUTABLE} status --porcelain --untracked-files=no
+                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                  OUTPUT_VARIABLE _git_dirty OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(_git_dirty)
+    string(APPEND NADIR_GIT_COMMIT "-dirty")
+  endif()
+  foreach(_f HEAD index)
+    if(EXISTS ${CMAKE_SOURCE_DIR}/.git/${_f})
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/.git/${_f})
+    endif()
+  endforeach()
+endif()
+configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/nadir/version.hpp @ONLY)
+
+add_subdirectory(stl)
+add_subdirectory(sim)
+add_subdirectory(engine)
+add_subdirectory(apps)
+
+if(NADIR_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(NADIR_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

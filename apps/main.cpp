@@ -1,0 +1,42 @@
+// nadir — entry point: one binary with subcommands, like git.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "errors.hpp"
+#include "nadir/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace nadir::app;
+  CLI::App app{
+      "nadir: how large a disturbance can this power system take while its frequency still "
+      "meets the grid code?"};
+  app.require_subcommand(0, 1);
+  bool show_version = false;
+  app.add_flag("--version", show_version, "Print the version and git commit, then exit");
+
+  std::vector<std::pair<CLI::App*, Runner>> commands;
+  auto add = [&](Runner r) { commands.emplace_back(app.get_subcommands({}).back(), std::move(r)); };
+  add(add_case_command(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitUsage;
+  }
+  if (show_version) {
+    std::cout << "nadir " << nadir::kVersion << " (git " << nadir::kGitCommit << ")\n";
+    return kExitOk;
+  }
+  for (auto& [sub, run] : commands) {
+    if (sub->parsed()) return run_guarded(run);
+  }
+  std::cout << app.help();
+  return kExitUsage;
+}

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Installs nadir's build and test dependencies from Debian 12 packages (needs root or sudo).
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends \
+  g++ cmake make git ca-certificates \
+  libeigen3-dev libsundials-dev libtbb-dev libspdlog-dev \
+  libgtest-dev libgmock-dev googletest libbenchmark-dev libcli11-dev nlohmann-json3-dev \
+  librsvg2-bin >/dev/null
