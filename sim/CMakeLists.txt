@@ -6,5 +6,6 @@ target_include_directories(nadir_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(nadir_sim
   PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
-          SUNDIALS::sunmatrixdense_shared spdlog::spdlog)
+          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsolband_shared
+          SUNDIALS::sunmatrixband_shared spdlog::spdlog)
 target_compile_definitions(nadir_sim PRIVATE NADIR_CASES_DIR="${CMAKE_SOURCE_DIR}/cases")
