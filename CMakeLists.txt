@@ -22,6 +22,13 @@ if(NADIR_SANITIZE)
   add_link_options(-fsanitize=${NADIR_SANITIZE})
 endif()
 add_compile_options(-Wall -Wextra)
+# No fused multiply-add contraction: the simulator's vector loops and their scalar epilogues must
+# give the same bits for a scenario whichever lane it lands in (results independent of batch size).
+add_compile_options(-ffp-contract=off)
+option(NADIR_NATIVE "Optimise for this machine's CPU (-march=native): wider vectors in the step loop" ON)
+if(NADIR_NATIVE AND NOT NADIR_SANITIZE)
+  add_compile_options(-march=native)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6 REQUIRED)
