@@ -1,0 +1,426 @@
+// Scenario files: `.npy` float64 (Q, N, m+n) and CSV `scenario,step,w_0,…` (METHOD.md §4).
+// Both readers load the whole set into memory and check every value once, so that fill() is a
+// plain copy and a bad value is reported with its place before any simulation starts.
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <cctype>
+#include <charconv>
+#include <cstdlib>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "nadir/sim/error.hpp"
+#include "nadir/sim/scenarios.hpp"
+
+namespace nadir::sim {
+namespace {
+
+static_assert(std::endian::native == std::endian::little,
+              "scenario .npy I/O assumes a little-endian host");
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+class MemorySource final : public ScenarioSource {
+ public:
+  MemorySource(std::vector<double> data, long q, long n, int c)
+      : data_(std::move(data)), q_(q), n_(n), c_(c) {}
+  long count() const override { return q_; }
+  int channels() const override { return c_; }
+  long steps() const override { return n_; }
+  void fill(long i, long k0, long len, std::span<double> out) const override {
+    if (i < 0 || i >= q_ || k0 < 0 || len < 0 || k0 + len > n_ ||
+        out.size() < static_cast<std::size_t>(len * c_))
+      throw std::out_of_range("ScenarioSource::fill: scenario " + std::to_string(i) + ", steps [" +
+                              std::to_string(k0) + ", " + std::to_string(k0 + len) +
+                              ") or output size out of range");
+    const double* src = data_.data() + (i * n_ + k0) * c_;
+    std::copy(src, src + len * c_, out.data());
+  }
+
+ private:
+  std::vector<double> data_;
+  long q_, n_;
+  int c_;
+};
+
+// Checks one value; `where` describes its place for the message.
+inline void check_value(double v, bool allow_unbounded, const std::string& path,
+                        const auto& where) {
+  if (!std::isfinite(v))
+    throw InputError(path + ": " + where() + ": value " + fmt(v) +
+                     " is not a finite number (NaN and Inf are never accepted)");
+  if (!allow_unbounded && std::fabs(v) > 1.0)
+    throw InputError(path + ": " + where() + ": value " + fmt(v) +
+                     " has |w| > 1 (disturbances are normalised to [-1, 1]; pass "
+                     "--allow-unbounded to accept it)");
+}
+
+// ---------------------------------------------------------------------------------------------
+// .npy (format description: numpy.lib.format, versions 1.0, 2.0 and 3.0)
+
+// Value of `key` in the header dict as raw text: a parenthesised tuple, or up to ',' / '}'.
+std::string npy_field(const std::string& header, const std::string& key, const std::string& path) {
+  const std::size_t at = header.find("'" + key + "'");
+  if (at == std::string::npos)
+    throw InputError(path + ": .npy header has no '" + key + "' entry (header: " + header + ")");
+  std::size_t p = header.find(':', at);
+  if (p == std::string::npos) throw InputError(path + ": malformed .npy header: " + header);
+  p = header.find_first_not_of(" \t", p + 1);
+  if (p == std::string::npos) throw InputError(path + ": malformed .npy header: " + header);
+  std::size_t e;
+  if (header[p] == '(') {
+    e = header.find(')', p);
+    if (e == std::string::npos) throw InputError(path + ": malformed .npy header: " + header);
+    ++e;
+  } else {
+    e = header.find_first_of(",}", p);
+    if (e == std::string::npos) e = header.size();
+  }
+  std::string v = header.substr(p, e - p);
+  while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.pop_back();
+  return v;
+}
+
+std::unique_ptr<ScenarioSource> read_npy(const std::string& path, std::ifstream& in, int channels,
+                                         long steps, bool allow_unbounded) {
+  char magic[8];
+  in.read(magic, 8);
+  if (!in) throw InputError(path + ": truncated .npy file (no header)");
+  const int major = static_cast<unsigned char>(magic[6]);
+  std::uint32_t hlen = 0;
+  if (major == 1) {
+    unsigned char b[2];
+    in.read(reinterpret_cast<char*>(b), 2);
+    hlen = b[0] | (b[1] << 8);
+  } else if (major == 2 || major == 3) {
+    unsigned char b[4];
+    in.read(reinterpret_cast<char*>(b), 4);
+    hlen = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
+  } else {
+    throw InputError(path + ": unsupported .npy format version " + std::to_string(major) +
+                     " (supported: 1, 2, 3)");
+  }
+  if (!in || hlen > (1u << 24)) throw InputError(path + ": truncated or malformed .npy header");
+  std::string header(hlen, '\0');
+  in.read(header.data(), hlen);
+  if (!in) throw InputError(path + ": truncated .npy header");
+
+  const std::string descr = npy_field(header, "descr", path);
+  bool swap = false;
+  if (descr == "'<f8'") {
+    swap = false;
+  } else if (descr == "'>f8'") {
+    swap = true;
+  } else {
+    throw InputError(path + ": .npy dtype " + descr +
+                     " is not supported; scenario files hold float64 ('<f8'); hint: save "
+                     "np.asarray(w, dtype='<f8')");
+  }
+  const std::string fortran = npy_field(header, "fortran_order", path);
+  if (fortran != "False")
+    throw InputError(path + ": .npy array is in Fortran order; hint: save "
+                     "np.ascontiguousarray(w)");
+  const std::string shape_text = npy_field(header, "shape", path);
+  std::vector<long> shape;
+  {
+    std::size_t p = shape_text.find('(');
+    const std::size_t e = shape_text.find(')');
+    if (p == std::string::npos || e == std::string::npos)
+      throw InputError(path + ": malformed .npy shape " + shape_text);
+    ++p;
+    while (p < e) {
+      while (p < e && (shape_text[p] == ' ' || shape_text[p] == ',')) ++p;
+      if (p >= e) break;
+      long v = 0;
+      const auto r = std::from_chars(shape_text.data() + p, shape_text.data() + e, v);
+      if (r.ec != std::errc() || v < 0)
+        throw InputError(path + ": malformed .npy shape " + shape_text);
+      shape.push_back(v);
+      p = static_cast<std::size_t>(r.ptr - shape_text.data());
+    }
+  }
+  const std::string expected = "(Q, " + std::to_string(steps) + ", " + std::to_string(channels) +
+                               ") = (scenarios, steps N, channels m+n)";
+  if (shape.size() != 3)
+    throw InputError(path + ": .npy array has shape " + shape_text + " (" +
+                     std::to_string(shape.size()) + " dimensions) but scenario files have shape " +
+                     expected);
+  if (shape[0] < 1)
+    throw InputError(path + ": .npy array has shape " + shape_text + ": it holds no scenario");
+  if (shape[1] != steps || shape[2] != channels)
+    throw InputError(path + ": .npy array has shape " + shape_text + " but this run needs " +
+                     expected + "; hint: the steps must match horizon/dt and the channels the "
+                     "case's m + n buses");
+  const long q = shape[0];
+  const std::size_t total = static_cast<std::size_t>(q) * steps * channels;
+  std::vector<double> data(total);
+  in.read(reinterpret_cast<char*>(data.data()), static_cast<std::streamsize>(total * 8));
+  if (static_cast<std::size_t>(in.gcount()) != total * 8)
+    throw InputError(path + ": truncated .npy data: shape " + shape_text + " needs " +
+                     std::to_string(total * 8) + " bytes of data, the file has " +
+                     std::to_string(in.gcount()));
+  in.peek();
+  if (!in.eof())
+    throw InputError(path + ": .npy file has data beyond the " + shape_text +
+                     " array; hint: re-save it with np.save");
+  if (swap)
+    for (double& v : data)
+      v = std::bit_cast<double>(__builtin_bswap64(std::bit_cast<std::uint64_t>(v)));
+  for (std::size_t a = 0; a < total; ++a) {
+    check_value(data[a], allow_unbounded, path, [&] {
+      const std::size_t c = a % channels, k = (a / channels) % steps, s = a / channels / steps;
+      return "scenario " + std::to_string(s) + ", step " + std::to_string(k) + ", channel " +
+             std::to_string(c);
+    });
+  }
+  return std::make_unique<MemorySource>(std::move(data), q, steps, channels);
+}
+
+// ---------------------------------------------------------------------------------------------
+// CSV
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
+  return s;
+}
+
+std::unique_ptr<ScenarioSource> read_csv(const std::string& path, std::string text, int channels,
+                                         long steps, bool allow_unbounded) {
+  const long ncols = 2 + channels;
+  const long newlines = std::count(text.begin(), text.end(), '\n') + 1;
+  // Upper bound on the number of scenarios: every (scenario, step) needs its own row.
+  const long max_q = newlines / steps;
+  std::vector<double> data;
+  std::vector<unsigned char> seen;  // (scenario, step) pairs already read
+  std::vector<long> first_line;     // line of each scenario's first row, for messages
+  long q = 0;
+  long line_no = 0;
+  std::size_t pos = 0;
+  bool header_done = false;
+  std::string_view all(text);
+  while (pos < all.size()) {
+    std::size_t e = all.find('\n', pos);
+    if (e == std::string_view::npos) e = all.size();
+    std::string_view line = trim(all.substr(pos, e - pos));
+    pos = e + 1;
+    ++line_no;
+    if (line.empty()) continue;
+    const auto at = [&] { return path + ":" + std::to_string(line_no) + ": "; };
+    // Split into fields.
+    std::vector<std::string_view> f;
+    f.reserve(ncols);
+    std::size_t p = 0;
+    while (true) {
+      const std::size_t c = line.find(',', p);
+      f.push_back(trim(line.substr(p, c == std::string_view::npos ? line.npos : c - p)));
+      if (c == std::string_view::npos) break;
+      p = c + 1;
+    }
+    if (!header_done) {
+      header_done = true;
+      const char ch = f[0].empty() ? ' ' : f[0][0];
+      if (!(std::isdigit(static_cast<unsigned char>(ch)) || ch == '-' || ch == '+')) {
+        if (f[0] != "scenario" || f.size() < 2 || f[1] != "step")
+          throw InputError(at() + "header must start with 'scenario,step' (got '" +
+                           std::string(line.substr(0, 40)) + "')");
+        if (static_cast<long>(f.size()) != ncols)
+          throw InputError(at() + "header has " + std::to_string(f.size()) +
+                           " columns but this run needs 2 + channels = " + std::to_string(ncols) +
+                           " (scenario,step,w_0,…,w_" + std::to_string(channels - 1) +
+                           "); hint: one column per bus of the case, in [G; L] order");
+        continue;
+      }
+    }
+    if (static_cast<long>(f.size()) != ncols)
+      throw InputError(at() + "row has " + std::to_string(f.size()) + " fields but this run needs "
+                       "2 + channels = " + std::to_string(ncols) + " (scenario,step,w_0,…,w_" +
+                       std::to_string(channels - 1) + ")");
+    long s = 0, k = 0;
+    {
+      auto r = std::from_chars(f[0].data(), f[0].data() + f[0].size(), s);
+      if (r.ec != std::errc() || r.ptr != f[0].data() + f[0].size() || s < 0)
+        throw InputError(at() + "scenario index '" + std::string(f[0]) +
+                         "' is not an integer ≥ 0");
+      r = std::from_chars(f[1].data(), f[1].data() + f[1].size(), k);
+      if (r.ec != std::errc() || r.ptr != f[1].data() + f[1].size() || k < 0)
+        throw InputError(at() + "step index '" + std::string(f[1]) + "' is not an integer ≥ 0");
+    }
+    if (k >= steps)
+      throw InputError(at() + "step " + std::to_string(k) + " is outside 0…" +
+                       std::to_string(steps - 1) + " (this run has N = " + std::to_string(steps) +
+                       " steps); hint: the steps must match horizon/dt");
+    if (s >= max_q)
+      throw InputError(at() + "scenario " + std::to_string(s) + " cannot be complete: the file has " +
+                       "only " + std::to_string(newlines) + " lines and every scenario needs N = " +
+                       std::to_string(steps) + " rows");
+    if (s >= q) {
+      q = s + 1;
+      data.resize(static_cast<std::size_t>(q) * steps * channels, 0.0);
+      seen.resize(static_cast<std::size_t>(q) * steps, 0);
+      first_line.resize(q, 0);
+    }
+    if (!first_line[s]) first_line[s] = line_no;
+    const std::size_t row = static_cast<std::size_t>(s) * steps + k;
+    if (seen[row])
+      throw InputError(at() + "scenario " + std::to_string(s) + ", step " + std::to_string(k) +
+                       " appears a second time; hint: each (scenario, step) pair once");
+    seen[row] = 1;
+    for (int c = 0; c < channels; ++c) {
+      std::string_view t = f[2 + c];
+      if (!t.empty() && t.front() == '+') t.remove_prefix(1);  // from_chars rejects a '+' sign
+      double v = 0.0;
+      const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+      if (r.ec == std::errc::result_out_of_range && r.ptr == t.data() + t.size()) {
+        // Overflow (never accepted) or underflow to a subnormal/zero (accepted as strtod reads it).
+        v = std::strtod(std::string(t).c_str(), nullptr);
+        if (!std::isfinite(v))
+          throw InputError(at() + "column w_" + std::to_string(c) + ": value '" + std::string(t) +
+                           "' is out of the range of a double (not a finite number)");
+      } else if (r.ec != std::errc() || r.ptr != t.data() + t.size())
+        throw InputError(at() + "column w_" + std::to_string(c) + ": '" + std::string(f[2 + c]) +
+                         "' is not a number");
+      check_value(v, allow_unbounded, path, [&] {
+        return "line " + std::to_string(line_no) + ", column w_" + std::to_string(c);
+      });
+      data[row * channels + c] = v;
+    }
+  }
+  if (q == 0) throw InputError(path + ": no scenario rows (expected scenario,step,w_0,… rows)");
+  for (long s = 0; s < q; ++s)
+    for (long k = 0; k < steps; ++k)
+      if (!seen[static_cast<std::size_t>(s) * steps + k]) {
+        if (!first_line[s])
+          throw InputError(path + ": scenario " + std::to_string(s) + " is missing (the file has "
+                           "scenarios up to " + std::to_string(q - 1) + ")");
+        throw InputError(path + ": scenario " + std::to_string(s) + " has no row for step " +
+                         std::to_string(k) + " (every scenario needs steps 0…" +
+                         std::to_string(steps - 1) + ", N = horizon/dt)");
+      }
+  return std::make_unique<MemorySource>(std::move(data), q, steps, channels);
+}
+
+void check_write_range(const ScenarioSource& source, long first, long count) {
+  if (first < 0 || count < 1 || first > source.count() - count)
+    throw InputError("cannot write scenarios " + std::to_string(first) + " … " +
+                     std::to_string(first + count - 1) + ": the source has scenarios 0 … " +
+                     std::to_string(source.count() - 1));
+}
+
+std::ofstream open_out(const std::string& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out)
+    throw InputError("cannot open '" + path + "' for writing: " + std::strerror(errno));
+  return out;
+}
+
+void finish_out(std::ofstream& out, const std::string& path) {
+  out.flush();
+  if (!out) throw InputError("writing '" + path + "' failed: " + std::strerror(errno));
+}
+
+}  // namespace
+
+std::unique_ptr<ScenarioSource> read_scenarios_file(const std::string& path, int channels,
+                                                    long steps, bool allow_unbounded) {
+  if (channels < 1 || steps < 1)
+    throw InputError("reading '" + path + "': channels = " + std::to_string(channels) +
+                     " and steps = " + std::to_string(steps) + " must both be ≥ 1");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot open scenario file '" + path + "': " + std::strerror(errno));
+  char magic[6] = {};
+  in.read(magic, 6);
+  const bool is_npy = in.gcount() == 6 && std::memcmp(magic, "\x93NUMPY", 6) == 0;
+  const bool npy_name =
+      path.size() >= 4 && (path.compare(path.size() - 4, 4, ".npy") == 0 ||
+                           path.compare(path.size() - 4, 4, ".NPY") == 0);
+  in.clear();
+  in.seekg(0);
+  if (is_npy) return read_npy(path, in, channels, steps, allow_unbounded);
+  if (npy_name)
+    throw InputError(path + ": named .npy but does not start with the .npy magic '\\x93NUMPY'");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return read_csv(path, std::move(text), channels, steps, allow_unbounded);
+}
+
+void write_scenarios_npy(const std::string& path, const ScenarioSource& source, long first,
+                         long count) {
+  check_write_range(source, first, count);
+  const long n = source.steps();
+  const int c = source.channels();
+  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" +
+                       std::to_string(count) + ", " + std::to_string(n) + ", " +
+                       std::to_string(c) + "), }";
+  // Magic (6) + version (2) + length (2) + header + '\n' padded to a multiple of 64 bytes.
+  const std::size_t unpadded = 10 + header.size() + 1;
+  header.append((64 - unpadded % 64) % 64, ' ');
+  header.push_back('\n');
+  std::ofstream out = open_out(path);
+  out.write("\x93NUMPY\x01\x00", 8);
+  const unsigned char len[2] = {static_cast<unsigned char>(header.size() & 0xFF),
+                                static_cast<unsigned char>(header.size() >> 8)};
+  out.write(reinterpret_cast<const char*>(len), 2);
+  out.write(header.data(), static_cast<std::streamsize>(header.size()));
+  const long chunk = std::max(1L, (1L << 17) / c);
+  std::vector<double> buf(static_cast<std::size_t>(chunk) * c);
+  for (long s = first; s < first + count; ++s)
+    for (long k0 = 0; k0 < n; k0 += chunk) {
+      const long len_k = std::min(chunk, n - k0);
+      source.fill(s, k0, len_k, buf);
+      out.write(reinterpret_cast<const char*>(buf.data()),
+                static_cast<std::streamsize>(len_k * c * sizeof(double)));
+    }
+  finish_out(out, path);
+}
+
+void write_scenarios_csv(const std::string& path, const ScenarioSource& source, long first,
+                         long count) {
+  check_write_range(source, first, count);
+  const long n = source.steps();
+  const int c = source.channels();
+  std::ofstream out = open_out(path);
+  std::string line = "scenario,step";
+  for (int ch = 0; ch < c; ++ch) line += ",w_" + std::to_string(ch);
+  line += '\n';
+  out << line;
+  const long chunk = std::max(1L, (1L << 14) / c);
+  std::vector<double> buf(static_cast<std::size_t>(chunk) * c);
+  std::string text;
+  char num[64];
+  for (long s = first; s < first + count; ++s)
+    for (long k0 = 0; k0 < n; k0 += chunk) {
+      const long len_k = std::min(chunk, n - k0);
+      source.fill(s, k0, len_k, buf);
+      text.clear();
+      for (long k = 0; k < len_k; ++k) {
+        auto r = std::to_chars(num, num + sizeof num, s - first);
+        text.append(num, r.ptr);
+        text.push_back(',');
+        r = std::to_chars(num, num + sizeof num, k0 + k);
+        text.append(num, r.ptr);
+        for (int ch = 0; ch < c; ++ch) {
+          text.push_back(',');
+          // 17 significant digits always round-trip a double exactly.
+          r = std::to_chars(num, num + sizeof num, buf[k * c + ch], std::chars_format::general, 17);
+          text.append(num, r.ptr);
+        }
+        text.push_back('\n');
+      }
+      out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    }
+  finish_out(out, path);
+}
+
+}  // namespace nadir::sim
