@@ -4,9 +4,9 @@
 #include "nadir/sim/scenarios.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -30,6 +30,7 @@ inline void mulhilo(std::uint64_t a, std::uint64_t b, std::uint64_t& hi, std::ui
 // Inlined into the fill loops; the public philox4x64_10 wraps it.
 inline void philox(std::uint64_t x0, std::uint64_t x1, std::uint64_t x2, std::uint64_t x3,
                    std::uint64_t k0, std::uint64_t k1, std::uint64_t out[4]) {
+#pragma GCC unroll 10
   for (int r = 0; r < 10; ++r) {
     if (r > 0) {
       k0 += kPhiloxW0;
@@ -69,11 +70,11 @@ std::string join_ints(std::span<const int> v) {
   return s;
 }
 
+// Shortest text that reads back as v (0.0075, not 0.0074999999999999997).
 std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(17);
-  o << v;
-  return o.str();
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 // Checks a list of active channel indices; `what` names the options struct in messages.
@@ -143,37 +144,45 @@ class RandomSource final : public ScenarioSource {
     const long nc = channels_;
     double* const base = out.data();
     if (!groups_.all_active) std::fill(base, base + len * nc, 0.0);
-    const std::size_t ng = groups_.group.size();
-    long k = k0;
-    const long kend = k0 + len;
-    while (k < kend) {
-      const long j = k / hold_;
-      const long jend = std::min(kend, (j + 1) * hold_);
-      double* row = base + (k - k0) * nc;
-      for (std::size_t a = 0; a < ng; ++a) {
-        const std::uint64_t g = groups_.group[a];
-        std::uint64_t r[4];
-        philox(static_cast<std::uint64_t>(j), g, static_cast<std::uint64_t>(i), kStreamScenarios,
-               seed_, 0, r);
-        const unsigned msk = groups_.mask[a];
-        const long c0 = static_cast<long>(g) * 4;
-        if (msk == 0xFu) {
-          row[c0] = word_to_w(r[0]);
-          row[c0 + 1] = word_to_w(r[1]);
-          row[c0 + 2] = word_to_w(r[2]);
-          row[c0 + 3] = word_to_w(r[3]);
-        } else {
-          for (int l = 0; l < 4; ++l)
-            if (msk & (1u << l)) row[c0 + l] = word_to_w(r[l]);
-        }
-      }
-      // The rest of the hold interval repeats the first step of it.
-      for (long kk = k + 1; kk < jend; ++kk) std::copy(row, row + nc, base + (kk - k0) * nc);
-      k = jend;
+    // Walk the hold intervals j touched by [k0, k0 + len) without a division per step.
+    long j = k0 / hold_;
+    long pos = k0 - j * hold_;  // position of k0 inside its interval
+    long left = len;
+    double* row = base;
+    while (left > 0) {
+      const long run = std::min(left, hold_ - pos);
+      write_interval(static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(j), row);
+      // The rest of the hold interval repeats its first step.
+      for (long r = 1; r < run; ++r) std::copy(row, row + nc, row + r * nc);
+      row += run * nc;
+      left -= run;
+      ++j;
+      pos = 0;
     }
   }
 
  private:
+  // w of hold interval j on every active channel into row[0 … channels).
+  void write_interval(std::uint64_t i, std::uint64_t j, double* row) const {
+    const std::size_t ng = groups_.group.size();
+    for (std::size_t a = 0; a < ng; ++a) {
+      const std::uint64_t g = groups_.group[a];
+      std::uint64_t r[4];
+      philox(j, g, i, kStreamScenarios, seed_, 0, r);
+      double* dst = row + g * 4;
+      const unsigned msk = groups_.mask[a];
+      if (msk == 0xFu) {
+        dst[0] = word_to_w(r[0]);
+        dst[1] = word_to_w(r[1]);
+        dst[2] = word_to_w(r[2]);
+        dst[3] = word_to_w(r[3]);
+      } else {
+        for (int l = 0; l < 4; ++l)
+          if (msk & (1u << l)) dst[l] = word_to_w(r[l]);
+      }
+    }
+  }
+
   std::uint64_t seed_;
   long hold_;
   int channels_;

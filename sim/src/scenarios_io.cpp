@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,11 +23,11 @@ namespace {
 static_assert(std::endian::native == std::endian::little,
               "scenario .npy I/O assumes a little-endian host");
 
+// Shortest text that reads back as v (0.0075, not 0.0074999999999999997).
 std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(17);
-  o << v;
-  return o.str();
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 class MemorySource final : public ScenarioSource {

@@ -1,0 +1,379 @@
+// Scenario sources: the counter-based generator (bit-exact reference values, prefix property,
+// independence of Q, uniformity, hold), profiles, helpers and their errors.
+// File round trips and file errors are in test_scenarios_io.cpp.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "nadir/sim/error.hpp"
+#include "nadir/sim/scenarios.hpp"
+
+namespace nadir::sim {
+namespace {
+
+using u64 = std::uint64_t;
+
+// Expects `f` to throw InputError whose message contains every string in `parts`.
+template <class F>
+void expect_input_error(F&& f, std::vector<std::string> parts) {
+  try {
+    f();
+    ADD_FAILURE() << "expected InputError containing '" << parts.front() << "'";
+  } catch (const InputError& e) {
+    for (const auto& p : parts)
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos)
+          << "message '" << e.what() << "' lacks '" << p << "'";
+  }
+}
+
+std::vector<double> fill_all(const ScenarioSource& s, long i) {
+  std::vector<double> v(static_cast<std::size_t>(s.steps() * s.channels()));
+  s.fill(i, 0, s.steps(), v);
+  return v;
+}
+
+// Known-answer vectors of Random123 (kat_vectors, philox4x64 10).
+TEST(Philox, MatchesRandom123KnownAnswers) {
+  EXPECT_EQ(philox4x64_10({0, 0, 0, 0}, {0, 0}),
+            (std::array<u64, 4>{0x16554d9eca36314cULL, 0xdb20fe9d672d0fdcULL,
+                                0xd7e772cee186176bULL, 0x7e68b68aec7ba23bULL}));
+  const u64 f = ~u64{0};
+  EXPECT_EQ(philox4x64_10({f, f, f, f}, {f, f}),
+            (std::array<u64, 4>{0x87b092c3013fe90bULL, 0x438c3c67be8d0224ULL,
+                                0x9cc7d7c69cd777b6ULL, 0xa09caebf594f0ba0ULL}));
+  EXPECT_EQ(philox4x64_10({0x243f6a8885a308d3ULL, 0x13198a2e03707344ULL, 0xa4093822299f31d0ULL,
+                           0x082efa98ec4e6c89ULL},
+                          {0x452821e638d01377ULL, 0xbe5466cf34e90c6cULL}),
+            (std::array<u64, 4>{0xa528f45403e61d95ULL, 0x38c72dbd566e9788ULL,
+                                0xa5a1610e72fd18b5ULL, 0x57bd43b5e52b7fe6ULL}));
+}
+
+// Reference values computed by the pure-Python recipe of docs/scenarios.md (independent of this
+// C++ code); compared bit for bit.
+TEST(RandomScenarios, ReferenceValuesMatchTheDocumentedRecipeBitExactly) {
+  struct Ref {
+    u64 seed, i, j, c, stream;
+    double w;
+  };
+  const Ref refs[] = {
+      {1, 0, 0, 0, 0, 0x1.2dfa9d133c66ep-1},
+      {1, 0, 0, 1, 0, 0x1.1a7565f09bbe8p-2},
+      {1, 0, 0, 5, 0, -0x1.44b1b65eb3800p-9},
+      {1, 0, 1, 0, 0, -0x1.924aec2454ec0p-2},
+      {1, 1, 0, 0, 0, -0x1.e8ef53e8036a4p-1},
+      {42, 7, 123, 8, 0, 0x1.fcca5ba00c39ep-1},
+      {~u64{0}, (u64{1} << 40) + 3, 99999, 3, 0, -0x1.e3999ea076fecp-1},
+      {1, 0, 0, 2, 1, -0x1.2ba7a91eb147cp-2},
+      {1, 0, 1, 2, 1, 0x1.ba1bfdf2c2e80p-4},
+  };
+  for (const auto& r : refs)
+    EXPECT_EQ(scenario_uniform(r.seed, r.i, r.j, r.c, r.stream), r.w)
+        << "seed " << r.seed << " i " << r.i << " j " << r.j << " c " << r.c;
+  // The same values through a source (seed 1, 9 channels, hold 1): scenario 0, step 0.
+  RandomScenarioOptions o;
+  o.channels = 9;
+  o.steps = 3;
+  auto src = make_random_scenarios(o, 2);
+  const auto w0 = fill_all(*src, 0);
+  EXPECT_EQ(w0[0], 0x1.2dfa9d133c66ep-1);
+  EXPECT_EQ(w0[1], 0x1.1a7565f09bbe8p-2);
+  EXPECT_EQ(w0[5], -0x1.44b1b65eb3800p-9);
+  EXPECT_EQ(w0[9 + 0], -0x1.924aec2454ec0p-2);  // step 1 = hold interval 1
+  EXPECT_EQ(fill_all(*src, 1)[0], -0x1.e8ef53e8036a4p-1);
+}
+
+TEST(RandomScenarios, ValuesLieOnTheDyadicGridInMinusOneToOne) {
+  for (u64 i = 0; i < 20000; ++i) {
+    const double w = scenario_uniform(3, i, i % 7, i % 11);
+    ASSERT_GE(w, -1.0);
+    ASSERT_LT(w, 1.0);
+    const double m = w * 0x1p52;  // an integer: w = m·2^−52 exactly
+    ASSERT_EQ(m, std::floor(m));
+  }
+}
+
+TEST(RandomScenarios, ShorterHorizonIsAPrefixAndBlockSizesDoNotMatter) {
+  RandomScenarioOptions o;
+  o.seed = 77;
+  o.channels = 9;
+  o.hold_steps = 3;
+  o.steps = 40;
+  auto shortsrc = make_random_scenarios(o, 5);
+  o.steps = 1000;
+  auto longsrc = make_random_scenarios(o, 5);
+  for (long i = 0; i < 5; ++i) {
+    const auto a = fill_all(*shortsrc, i);
+    const auto b = fill_all(*longsrc, i);
+    for (std::size_t t = 0; t < a.size(); ++t) ASSERT_EQ(a[t], b[t]) << "i " << i << " t " << t;
+    // The long source filled in blocks of 7 steps (not aligned to the hold) gives the same.
+    std::vector<double> blk(7 * 9);
+    for (long k0 = 0; k0 < 1000; k0 += 7) {
+      const long len = std::min(7L, 1000 - k0);
+      longsrc->fill(i, k0, len, blk);
+      for (long t = 0; t < len * 9; ++t) ASSERT_EQ(blk[t], b[k0 * 9 + t]);
+    }
+  }
+}
+
+TEST(RandomScenarios, ScenarioDoesNotDependOnQ) {
+  RandomScenarioOptions o;
+  o.channels = 4;
+  o.steps = 50;
+  auto q10 = make_random_scenarios(o, 10);
+  auto q10k = make_random_scenarios(o, 10000);
+  for (long i : {0L, 3L, 9L}) EXPECT_EQ(fill_all(*q10, i), fill_all(*q10k, i));
+  EXPECT_EQ(q10->count(), 10);
+  EXPECT_EQ(q10k->count(), 10000);
+  EXPECT_NE(fill_all(*q10k, 0), fill_all(*q10k, 1));
+}
+
+TEST(RandomScenarios, HoldKeepsValuesConstantOverEachInterval) {
+  RandomScenarioOptions o;
+  o.channels = 3;
+  o.steps = 50;
+  o.hold_steps = 4;
+  auto src = make_random_scenarios(o, 1);
+  const auto w = fill_all(*src, 0);
+  for (long k = 0; k < 50; ++k)
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(w[k * 3 + c], scenario_uniform(1, 0, k / 4, c));
+      if (k % 4 != 0) {
+        EXPECT_EQ(w[k * 3 + c], w[(k - 1) * 3 + c]);
+      } else if (k > 0) {
+        EXPECT_NE(w[k * 3 + c], w[(k - 1) * 3 + c]);  // a new draw: P(equal) = 2^-53
+      }
+    }
+}
+
+TEST(RandomScenarios, InactiveChannelsAreZeroAndActiveOnesKeepTheirValues) {
+  RandomScenarioOptions o;
+  o.channels = 9;
+  o.steps = 20;
+  auto all = make_random_scenarios(o, 3);
+  o.active_channels = {8, 0, 2, 6};
+  auto some = make_random_scenarios(o, 3);
+  const auto a = fill_all(*all, 2), s = fill_all(*some, 2);
+  for (long k = 0; k < 20; ++k)
+    for (int c = 0; c < 9; ++c) {
+      const bool active = c == 0 || c == 2 || c == 6 || c == 8;
+      EXPECT_EQ(s[k * 9 + c], active ? a[k * 9 + c] : 0.0) << "k " << k << " c " << c;
+    }
+}
+
+// Uniform on [−1, 1): mean 0, E w² = 1/3, Var w² = 1/5 − 1/9 = 4/45, adjacent values
+// uncorrelated (E w_k w_{k+1} = 0, Var = 1/9), each of 10 equal bins has probability 1/10.
+// With n values the sample statistics have standard deviations sqrt(1/(3n)), sqrt(4/(45n)),
+// sqrt(1/(9n)) and sqrt(0.09 n) (bin counts); each check allows 6σ (CLT; false alarm ~2e-9).
+TEST(RandomScenarios, MomentsCorrelationAndHistogramAreThoseOfTheUniformLaw) {
+  RandomScenarioOptions o;
+  o.seed = 2024;
+  o.channels = 9;
+  o.steps = 2000;
+  auto src = make_random_scenarios(o, 100);
+  double sum = 0, sum2 = 0, lag = 0;
+  long n = 0, nlag = 0;
+  std::vector<long> bins(10, 0);
+  std::vector<double> w(static_cast<std::size_t>(o.steps * o.channels));
+  for (long i = 0; i < 100; ++i) {
+    src->fill(i, 0, o.steps, w);
+    for (std::size_t t = 0; t < w.size(); ++t) {
+      sum += w[t];
+      sum2 += w[t] * w[t];
+      ++bins[static_cast<int>((w[t] + 1.0) * 5.0)];
+      ++n;
+      if (t + o.channels < w.size()) {
+        lag += w[t] * w[t + o.channels];
+        ++nlag;
+      }
+    }
+  }
+  const double dn = static_cast<double>(n);
+  EXPECT_LT(std::fabs(sum / dn), 6.0 * std::sqrt(1.0 / (3.0 * dn)));
+  EXPECT_LT(std::fabs(sum2 / dn - 1.0 / 3.0), 6.0 * std::sqrt(4.0 / (45.0 * dn)));
+  EXPECT_LT(std::fabs(lag / nlag), 6.0 * std::sqrt(1.0 / (9.0 * nlag)));
+  for (long b : bins) EXPECT_LT(std::fabs(b - 0.1 * dn), 6.0 * std::sqrt(0.09 * dn));
+}
+
+TEST(RandomScenarios, FillRejectsOutOfRangeArguments) {
+  RandomScenarioOptions o;
+  o.channels = 2;
+  o.steps = 10;
+  auto src = make_random_scenarios(o, 3);
+  std::vector<double> w(20);
+  EXPECT_THROW(src->fill(3, 0, 10, w), std::out_of_range);
+  EXPECT_THROW(src->fill(-1, 0, 10, w), std::out_of_range);
+  EXPECT_THROW(src->fill(0, 5, 6, w), std::out_of_range);
+  EXPECT_THROW(src->fill(0, 0, 10, std::span<double>(w.data(), 19)), std::out_of_range);
+}
+
+TEST(RandomScenarios, BadOptionsGiveClearErrors) {
+  RandomScenarioOptions o;
+  o.channels = 9;
+  o.steps = 10;
+  o.active_channels = {1, 9};
+  expect_input_error([&] { make_random_scenarios(o, 1); }, {"active_channels", "9", "[0, channels = 9)"});
+  o.active_channels = {1, 1};
+  expect_input_error([&] { make_random_scenarios(o, 1); }, {"listed twice"});
+  o.active_channels = {};
+  o.hold_steps = 0;
+  expect_input_error([&] { make_random_scenarios(o, 1); }, {"hold_steps", "≥ 1"});
+  o.hold_steps = 1;
+  o.steps = 0;
+  expect_input_error([&] { make_random_scenarios(o, 1); }, {"steps", "horizon / dt"});
+  o.steps = 10;
+  o.channels = 0;
+  expect_input_error([&] { make_random_scenarios(o, 1); }, {"channels"});
+  o.channels = 9;
+  expect_input_error([&] { make_random_scenarios(o, 0); }, {"Q = 0"});
+}
+
+TEST(Hold, WholeMultiplesOfDtAreAcceptedUpToRounding) {
+  EXPECT_EQ(hold_steps_from_seconds(0.005, 0.005), 1);
+  EXPECT_EQ(hold_steps_from_seconds(0.5, 0.005), 100);
+  EXPECT_EQ(hold_steps_from_seconds(0.015, 0.005), 3);  // 0.015/0.005 = 2.9999999999999996
+  EXPECT_EQ(hold_steps_from_seconds(0.3, 0.1), 3);      // 0.3/0.1 = 2.9999999999999996
+  EXPECT_EQ(hold_steps_from_seconds(1.0, 0.001), 1000);
+}
+
+TEST(Hold, NotAMultipleOfDtIsAnErrorWithAHint) {
+  expect_input_error([] { hold_steps_from_seconds(0.0075, 0.005); },
+                     {"0.0075", "not a whole multiple", "0.005", "hint"});
+  expect_input_error([] { hold_steps_from_seconds(0.002, 0.005); }, {"not a whole multiple"});
+  expect_input_error([] { hold_steps_from_seconds(0.0, 0.005); }, {"hold", "> 0"});
+  expect_input_error([] { hold_steps_from_seconds(-1.0, 0.005); }, {"hold", "> 0"});
+  expect_input_error([] { hold_steps_from_seconds(0.01, 0.0); }, {"dt"});
+  expect_input_error([] { hold_steps_from_seconds(std::nan(""), 0.005); }, {"hold"});
+}
+
+TEST(Buses, BusIdsMapToChannelsInGThenLOrder) {
+  const std::vector<int> gen = {1, 2, 3}, load = {4, 5, 6, 7, 8, 9};
+  const std::vector<int> buses = {9, 1, 3, 7};
+  EXPECT_EQ(channels_from_buses(buses, gen, load), (std::vector<int>{0, 2, 6, 8}));
+  // Generator buses need not be the lowest ids.
+  const std::vector<int> gen2 = {30, 10}, load2 = {20, 40};
+  const std::vector<int> b2 = {10, 20};
+  EXPECT_EQ(channels_from_buses(b2, gen2, load2), (std::vector<int>{1, 2}));
+}
+
+TEST(Buses, UnknownOrRepeatedBusIsAnErrorListingValidBuses) {
+  const std::vector<int> gen = {1, 2, 3}, load = {4, 5, 6, 7, 8, 9};
+  const std::vector<int> bad = {1, 10};
+  expect_input_error([&] { channels_from_buses(bad, gen, load); },
+                     {"bus 10", "valid buses", "1, 2, 3", "4, 5, 6, 7, 8, 9"});
+  const std::vector<int> twice = {3, 3};
+  expect_input_error([&] { channels_from_buses(twice, gen, load); }, {"bus 3", "twice"});
+}
+
+ProfileOptions profile_options() {
+  ProfileOptions o;
+  o.dt = 0.5;
+  o.steps = 200;  // 100 s
+  o.channels = 4;
+  o.active_channels = {0, 3};
+  return o;
+}
+
+TEST(Profiles, StepIsMinusOneOnTheActiveChannelsFromTimeZero) {
+  auto p = make_profile("step", profile_options());
+  EXPECT_EQ(p->count(), 1);
+  const auto w = fill_all(*p, 0);
+  for (long k = 0; k < 200; ++k) {
+    EXPECT_EQ(w[k * 4 + 0], -1.0);
+    EXPECT_EQ(w[k * 4 + 1], 0.0);
+    EXPECT_EQ(w[k * 4 + 2], 0.0);
+    EXPECT_EQ(w[k * 4 + 3], -1.0);
+  }
+}
+
+TEST(Profiles, Scenario1LosesOneThenRecoversInTwoStages) {
+  auto o = profile_options();
+  o.stage1_s = 10.0;
+  o.stage1_level = 0.4;
+  o.stage2_s = 30.0;
+  auto p = make_profile("scenario1", o);
+  const auto w = fill_all(*p, 0);
+  for (long k = 0; k < 200; ++k) {
+    const double t = k * o.dt;
+    const double expect = t < 10.0 ? -1.0 : t < 30.0 ? -0.4 : 0.0;
+    EXPECT_EQ(w[k * 4 + 0], expect) << "t = " << t;
+    EXPECT_EQ(w[k * 4 + 3], expect) << "t = " << t;
+    EXPECT_EQ(w[k * 4 + 1], 0.0);
+  }
+  // A stage time that is a multiple of dt only up to rounding (0.3 s at dt = 0.1 s) starts on it.
+  o.dt = 0.1;
+  o.stage1_s = 0.3;
+  o.stage2_s = 0.7;
+  const auto w2 = fill_all(*make_profile("scenario1", o), 0);
+  EXPECT_EQ(w2[2 * 4], -1.0);
+  EXPECT_EQ(w2[3 * 4], -0.4);
+  EXPECT_EQ(w2[6 * 4], -0.4);
+  EXPECT_EQ(w2[7 * 4], 0.0);
+}
+
+TEST(Profiles, Scenario2DrawsALossRecoversInStagesThenCompensates) {
+  auto o = profile_options();
+  o.recovery_s = {10.0, 20.0};
+  o.compensation_s = 30.0;
+  o.compensation_end_s = 60.0;
+  o.seed = 5;
+  auto p = make_profile("scenario2", o);
+  for (long i : {0L, 1L, 17L}) {
+    const auto w = fill_all(*p, i);
+    for (int c : {0, 3}) {
+      const double a = w[c];  // −a at t = 0
+      ASSERT_GE(a, -1.0);
+      ASSERT_LT(a, 0.0);
+      EXPECT_EQ(a, 0.5 * (scenario_uniform(5, i, 0, c, 1) - 1.0));
+      const double b = w[static_cast<std::size_t>(30.0 / o.dt) * 4 + c];
+      ASSERT_GE(b, 0.0);
+      ASSERT_LT(b, 1.0);
+      EXPECT_EQ(b, 0.5 * (scenario_uniform(5, i, 1, c, 1) + 1.0));
+      for (long k = 0; k < 200; ++k) {
+        const double t = k * o.dt;
+        const double expect = t < 10 ? a : t < 20 ? a / 2 : t < 30 ? 0.0 : t < 60 ? b : 0.0;
+        EXPECT_EQ(w[k * 4 + c], expect) << "i " << i << " t " << t;
+      }
+    }
+    for (long k = 0; k < 200; ++k) EXPECT_EQ(w[k * 4 + 1], 0.0);
+  }
+  // Deterministic: a second source gives the same numbers; another seed different ones.
+  EXPECT_EQ(fill_all(*make_profile("scenario2", o), 1), fill_all(*p, 1));
+  o.seed = 6;
+  EXPECT_NE(fill_all(*make_profile("scenario2", o), 1), fill_all(*p, 1));
+}
+
+TEST(Profiles, UnknownNameListsTheKnownOnes) {
+  expect_input_error([] { make_profile("scenario3", profile_options()); },
+                     {"unknown profile 'scenario3'", "step", "scenario1", "scenario2"});
+  EXPECT_EQ(profile_names(), (std::vector<std::string>{"step", "scenario1", "scenario2"}));
+}
+
+TEST(Profiles, BadStageTimesGiveClearErrors) {
+  auto o = profile_options();
+  o.stage2_s = 5.0;
+  expect_input_error([&] { make_profile("scenario1", o); }, {"stage2_s", "stage1_s"});
+  o = profile_options();
+  o.stage1_level = 1.5;
+  expect_input_error([&] { make_profile("scenario1", o); }, {"stage1_level", "[0, 1]"});
+  o = profile_options();
+  o.recovery_s = {10.0, 5.0};
+  expect_input_error([&] { make_profile("scenario2", o); }, {"recovery_s[1]", "increasing"});
+  o = profile_options();
+  o.compensation_s = 20.0;
+  expect_input_error([&] { make_profile("scenario2", o); }, {"compensation_s", "last recovery"});
+  o = profile_options();
+  o.compensation_end_s = 30.0;
+  expect_input_error([&] { make_profile("scenario2", o); }, {"compensation_end_s"});
+  o = profile_options();
+  o.dt = 0.0;
+  expect_input_error([&] { make_profile("step", o); }, {"dt"});
+  o = profile_options();
+  o.active_channels = {4};
+  expect_input_error([&] { make_profile("step", o); }, {"active_channels", "4"});
+}
+
+}  // namespace
+}  // namespace nadir::sim
