@@ -1,0 +1,366 @@
+#include "nadir/sim/euler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include "nadir/sim/error.hpp"
+#include "nadir/sim/fast_math.hpp"
+#include "nadir/sim/stability.hpp"
+
+namespace nadir::sim {
+
+const char* to_string(LaneEnd end) {
+  switch (end) {
+    case LaneEnd::kDecided: return "decided";
+    case LaneEnd::kCompleted: return "completed";
+    case LaneEnd::kDiverged: return "diverged";
+  }
+  return "?";
+}
+
+void EulerOptions::validate() const {
+  auto fail = [](const std::string& field, const std::string& value, const std::string& rule,
+                 const std::string& hint) {
+    throw InputError("Euler option " + field + " = " + value + ": " + rule + " (" + hint + ")");
+  };
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    fail("dt", std::to_string(dt), "must be a positive finite step in seconds",
+         "use the case's recommended step, e.g. --dt 0.005 for ieee9");
+  if (steps < 1)
+    fail("steps", std::to_string(steps), "must be at least 1", "the horizon must cover one step");
+  if (batch_size < 1 || batch_size > 4096)
+    fail("batch_size", std::to_string(batch_size), "must be in 1 … 4096", "64 is a good default");
+  if (check_interval < 1)
+    fail("check_interval", std::to_string(check_interval), "must be ≥ 1", "8 is the default");
+  if (chunk_steps < 1)
+    fail("chunk_steps", std::to_string(chunk_steps), "must be ≥ 1", "256 is the default");
+}
+
+// Compressed sparse rows of a matrix acting on a block of lane rows: out row r =
+// Σ_j val[j] · in row col[j], j in [ptr[r], ptr[r+1]).
+struct EulerSimulator::Sparse {
+  int rows = 0;
+  std::vector<int> ptr, col;
+  std::vector<double> val;
+
+  static Sparse from_dense(const Eigen::MatrixXd& a) {
+    Sparse s;
+    s.rows = static_cast<int>(a.rows());
+    s.ptr.push_back(0);
+    for (int r = 0; r < a.rows(); ++r) {
+      for (int c = 0; c < a.cols(); ++c) {
+        if (a(r, c) != 0.0) {
+          s.col.push_back(c);
+          s.val.push_back(a(r, c));
+        }
+      }
+      s.ptr.push_back(static_cast<int>(s.col.size()));
+    }
+    return s;
+  }
+
+  // out and in are row-major lane blocks with the given stride; n active lanes.
+  void apply(const double* in, double* out, long stride, int n) const {
+    for (int r = 0; r < rows; ++r) {
+      double* o = out + r * stride;
+      const int b = ptr[r], e = ptr[r + 1];
+      if (b == e) {
+        std::fill(o, o + n, 0.0);
+        continue;
+      }
+      {
+        const double v = val[b];
+        const double* x = in + static_cast<long>(col[b]) * stride;
+        for (int l = 0; l < n; ++l) o[l] = v * x[l];
+      }
+      for (int j = b + 1; j < e; ++j) {
+        const double v = val[j];
+        const double* x = in + static_cast<long>(col[j]) * stride;
+        for (int l = 0; l < n; ++l) o[l] += v * x[l];
+      }
+    }
+  }
+};
+
+// Row blocks of B lanes each. S holds [x; v; w] (the step's input), so one sparse product gives
+// x_{k+1}; two copies are swapped every step.
+struct EulerWorkspace {
+  long stride = 0;  // lanes capacity B
+  std::vector<double> s_cur, s_nxt;  // (nx + lines + channels) × B
+  std::vector<double> z, arg;        // lines × B
+  std::vector<double> f_prev;        // m × B, f at sample k
+  std::vector<double> f_next;        // m × B, f at sample k + 1
+  std::vector<double> signals;       // kNumSignals·m × B
+  std::vector<double> w_chunk;       // chunk × channels × B, normalised w, [step][channel][lane]
+  std::vector<double> w_lane;        // chunk × channels, one lane's fill() target
+  std::vector<double> mu;            // B
+  std::vector<long> job;             // B, index into the caller's job list
+  std::vector<long> scenario;        // B
+};
+
+EulerSimulator::EulerSimulator(const LureModel& model, const EulerOptions& options)
+    : model_(&model), options_(options) {
+  options_.validate();
+  if (model.nx < 1 || model.A.rows() != model.nx || model.A.cols() != model.nx)
+    throw InputError("Euler simulator: model '" + model.name + "' has inconsistent dimensions");
+  if (!options_.allow_unstable) {
+    const EulerStability st = euler_stability(model, options_.dt);
+    if (!st.stable) {
+      std::ostringstream msg;
+      msg.precision(6);
+      msg << "forward Euler with dt = " << options_.dt << " s is unstable for case '"
+          << model.name << "' (spectral radius of I + dt·A = " << st.spectral_radius
+          << " ≥ 1); the largest stable step is " << st.max_stable_dt
+          << " s: use a smaller --dt, or --allow-unstable to simulate anyway";
+      throw InputError(msg.str());
+    }
+  }
+  const int nx = model.nx, nl = model.lines, nc = model.channels();
+  const double dt = options_.dt;
+  Eigen::MatrixXd step(nx, nx + nl + nc);
+  step.leftCols(nx) = Eigen::MatrixXd::Identity(nx, nx) + dt * model.A;
+  step.middleCols(nx, nl) = options_.linear_only ? Eigen::MatrixXd::Zero(nx, nl) : Eigen::MatrixXd(dt * model.B_v);
+  step.rightCols(nc) = dt * model.B_u;
+  step_ = std::make_unique<Sparse>(Sparse::from_dense(step));
+  cz_ = std::make_unique<Sparse>(Sparse::from_dense(model.C_z));
+  cy_ = std::make_unique<Sparse>(Sparse::from_dense(model.C_y));
+  sin_phi_.resize(nl);
+  cos_phi_.resize(nl);
+  for (int l = 0; l < nl; ++l) {
+    sin_phi_[l] = std::sin(model.phi_star[l]);
+    cos_phi_[l] = std::cos(model.phi_star[l]);
+  }
+}
+
+EulerSimulator::~EulerSimulator() = default;
+EulerSimulator::EulerSimulator(EulerSimulator&&) noexcept = default;
+EulerSimulator& EulerSimulator::operator=(EulerSimulator&&) noexcept = default;
+
+std::unique_ptr<EulerWorkspace> EulerSimulator::make_workspace() const {
+  const LureModel& md = *model_;
+  auto ws = std::make_unique<EulerWorkspace>();
+  const long b = options_.batch_size;
+  const long rows = md.nx + md.lines + md.channels();
+  const long chunk = std::min(options_.chunk_steps, options_.steps);
+  ws->stride = b;
+  ws->s_cur.assign(rows * b, 0.0);
+  ws->s_nxt.assign(rows * b, 0.0);
+  ws->z.assign(std::max(md.lines, 1) * b, 0.0);
+  ws->arg.assign(std::max(md.lines, 1) * b, 0.0);
+  ws->f_prev.assign(md.m * b, 0.0);
+  ws->f_next.assign(md.m * b, 0.0);
+  ws->signals.assign(kNumSignals * md.m * b, 0.0);
+  ws->w_chunk.assign(chunk * md.channels() * b, 0.0);
+  ws->w_lane.assign(chunk * md.channels(), 0.0);
+  ws->mu.assign(b, 0.0);
+  ws->job.assign(b, 0);
+  ws->scenario.assign(b, 0);
+  return ws;
+}
+
+EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource& source,
+                                        long first_job, std::span<const LaneJob> jobs,
+                                        StepObserver& observer) const {
+  const LureModel& md = *model_;
+  const int nx = md.nx, nl = md.lines, nc = md.channels(), m = md.m;
+  const long B = ws.stride;
+  const long N = options_.steps;
+  const double dt = options_.dt;
+  if (static_cast<long>(jobs.size()) > B)
+    throw InputError("Euler simulator: block of " + std::to_string(jobs.size()) +
+                     " jobs exceeds batch_size " + std::to_string(B));
+  if (source.channels() != nc)
+    throw InputError("scenario source has " + std::to_string(source.channels()) +
+                     " channels but case '" + md.name + "' has m + n = " + std::to_string(nc));
+  if (source.steps() < N)
+    throw InputError("scenario source has " + std::to_string(source.steps()) +
+                     " steps but the simulation needs N = " + std::to_string(N));
+  EulerCounters counters;
+  int active = static_cast<int>(jobs.size());
+  if (active == 0) return counters;
+  counters.lanes = active;
+
+  for (int l = 0; l < active; ++l) {
+    ws.mu[l] = jobs[l].mu;
+    ws.job[l] = first_job + l;
+    ws.scenario[l] = jobs[l].scenario;
+  }
+  const long rows = nx + nl + nc;
+  std::fill(ws.s_cur.begin(), ws.s_cur.begin() + rows * B, 0.0);  // x_0 = 0
+  observer.begin_block(first_job, jobs);
+
+  constexpr double kInvTwoPi = 0.5 / std::numbers::pi;
+  const long chunk = static_cast<long>(ws.w_lane.size()) / std::max(nc, 1);
+  long chunk_k0 = -chunk;  // first step held in w_chunk
+
+  double* s = ws.s_cur.data();
+  double* sn = ws.s_nxt.data();
+  double* const f_prev = ws.f_prev.data();
+  double* const f_next = ws.f_next.data();
+  double* const sig = ws.signals.data();
+  double* const z = ws.z.data();
+  double* const arg = ws.arg.data();
+
+  // f at sample 0 (x_0 = 0, but computed the same way as every later sample).
+  cy_->apply(s, f_prev, B, active);
+  for (int g = 0; g < m; ++g)
+    for (int l = 0; l < active; ++l) f_prev[g * B + l] = 50.0 + f_prev[g * B + l] * kInvTwoPi;
+
+  auto fill_chunk = [&](long k0) {
+    const long len = std::min(chunk, N - k0);
+    for (int l = 0; l < active; ++l) {
+      source.fill(ws.scenario[l], k0, len, std::span<double>(ws.w_lane.data(), len * nc));
+      for (long t = 0; t < len; ++t)
+        for (int c = 0; c < nc; ++c) ws.w_chunk[(t * nc + c) * B + l] = ws.w_lane[t * nc + c];
+    }
+    chunk_k0 = k0;
+  };
+
+  // z_k, zmax_k and (unless linear) v_k from the x rows of s; writes v into s's v rows.
+  auto line_terms = [&](double* s_rows, double* zmax_row) {
+    cz_->apply(s_rows, z, B, active);
+    std::fill(zmax_row, zmax_row + active, 0.0);
+    for (int ln = 0; ln < nl; ++ln) {
+      const double* zr = z + ln * B;
+      for (int l = 0; l < active; ++l) {
+        const double a = std::fabs(zr[l]);
+        zmax_row[l] = a > zmax_row[l] ? a : zmax_row[l];
+      }
+    }
+    if (options_.linear_only) return;
+    for (int ln = 0; ln < nl; ++ln) {
+      const double* zr = z + ln * B;
+      double* ar = arg + ln * B;
+      const double ph = md.phi_star[ln];
+      for (int l = 0; l < active; ++l) ar[l] = ph + zr[l];
+      double* vr = s_rows + (nx + ln) * B;
+      fast_sin_span(ar, vr, static_cast<std::size_t>(active));
+      const double sp = sin_phi_[ln], cp = cos_phi_[ln];
+      for (int l = 0; l < active; ++l) vr[l] = (vr[l] - sp) - cp * zr[l];
+    }
+  };
+
+  auto remove_lane = [&](int l, LaneEnd how, long samples) {
+    observer.end_lane(l, ws.job[l], how, samples);
+    const int last = active - 1;
+    if (l != last) {
+      for (long r = 0; r < nx; ++r) s[r * B + l] = s[r * B + last];
+      for (int g = 0; g < m; ++g) f_prev[g * B + l] = f_prev[g * B + last];
+      // rocof rows are read again at the final sample N (they hold rocof_{N-1} there).
+      for (int r = 0; r < kNumSignals * m; ++r) sig[r * B + l] = sig[r * B + last];
+      const long len = std::min(chunk, N - std::max(chunk_k0, 0L));
+      for (long t = 0; t < len * nc; ++t) ws.w_chunk[t * B + l] = ws.w_chunk[t * B + last];
+      ws.mu[l] = ws.mu[last];
+      ws.job[l] = ws.job[last];
+      ws.scenario[l] = ws.scenario[last];
+      observer.move_lane(last, l);
+    }
+    --active;
+  };
+
+  double* const zmax_row = sig + (2 * m) * B;
+  long k = 0;
+  for (; k < N && active > 0; ++k) {
+    if (k - chunk_k0 >= chunk) fill_chunk(k);
+    line_terms(s, zmax_row);
+    // w rows of s: μ_l · w_k.
+    const double* wk = ws.w_chunk.data() + (k - chunk_k0) * nc * B;
+    for (int c = 0; c < nc; ++c) {
+      double* wr = s + (nx + nl + c) * B;
+      const double* src = wk + c * B;
+      for (int l = 0; l < active; ++l) wr[l] = ws.mu[l] * src[l];
+    }
+    step_->apply(s, sn, B, active);  // x_{k+1}
+    cy_->apply(sn, f_next, B, active);
+    for (int g = 0; g < m; ++g) {
+      double* fn = f_next + g * B;
+      const double* fp = f_prev + g * B;
+      double* fs = sig + g * B;
+      double* rs = sig + (m + g) * B;
+      for (int l = 0; l < active; ++l) {
+        fn[l] = 50.0 + fn[l] * kInvTwoPi;
+        fs[l] = fp[l];
+        rs[l] = (fn[l] - fp[l]) / dt;
+      }
+    }
+    for (int g = 1; g < m; ++g)
+      std::copy(zmax_row, zmax_row + active, sig + (2 * m + g) * B);
+    // zmax was written into row 2m (generator 0); the loop above replicated it.
+    SampleBlock blk{k, active, B, m, sig, s, z, wk};
+    observer.on_sample(blk);
+    counters.lane_steps += active;
+    std::swap(s, sn);
+    std::copy(f_next, f_next + m * B, f_prev);  // only [0, active) of each row matters
+
+    if ((k + 1) % options_.check_interval == 0) {
+      for (int l = active - 1; l >= 0; --l) {
+        bool finite = true;
+        for (int r = 0; r < nx; ++r) finite = finite && std::isfinite(s[r * B + l]);
+        if (!finite) {
+          remove_lane(l, LaneEnd::kDiverged, k + 1);
+        } else if (observer.lane_decided(l)) {
+          remove_lane(l, LaneEnd::kDecided, k + 1);
+        }
+      }
+    }
+  }
+  if (active > 0) {
+    // Final sample N: rocof repeats the backward difference f(N) − f(N−1).
+    line_terms(s, zmax_row);
+    for (int g = 0; g < m; ++g) std::copy(f_prev + g * B, f_prev + g * B + active, sig + g * B);
+    // rows m..2m−1 still hold rocof_{N−1} from the last step: kept as the value at N.
+    for (int g = 1; g < m; ++g)
+      std::copy(zmax_row, zmax_row + active, sig + (2 * m + g) * B);
+    SampleBlock blk{N, active, B, m, sig, s, z, nullptr};
+    observer.on_sample(blk);
+    for (int l = active - 1; l >= 0; --l) {
+      bool finite = true;
+      for (int r = 0; r < nx; ++r) finite = finite && std::isfinite(s[r * B + l]);
+      if (!finite) remove_lane(l, LaneEnd::kDiverged, N + 1);
+    }
+    if (active > 0) {
+      observer.finish(active);
+      for (int l = active - 1; l >= 0; --l) observer.end_lane(l, ws.job[l], LaneEnd::kCompleted, N + 1);
+    }
+  }
+  return counters;
+}
+
+EulerCounters EulerSimulator::run(const ScenarioSource& source, std::span<const LaneJob> jobs,
+                                  const std::function<std::unique_ptr<StepObserver>()>& make_observer) const {
+  struct Worker {
+    std::unique_ptr<EulerWorkspace> ws;
+    std::unique_ptr<StepObserver> obs;
+    EulerCounters counters;
+  };
+  tbb::enumerable_thread_specific<Worker> workers;
+  const long B = options_.batch_size;
+  const long nblocks = (static_cast<long>(jobs.size()) + B - 1) / B;
+  tbb::parallel_for(tbb::blocked_range<long>(0, nblocks, 1), [&](const tbb::blocked_range<long>& r) {
+    Worker& w = workers.local();
+    if (!w.ws) {
+      w.ws = make_workspace();
+      w.obs = make_observer();
+    }
+    for (long b = r.begin(); b != r.end(); ++b) {
+      const long first = b * B;
+      const long len = std::min<long>(B, static_cast<long>(jobs.size()) - first);
+      const EulerCounters c = run_block(*w.ws, source, first, jobs.subspan(first, len), *w.obs);
+      w.counters.lane_steps += c.lane_steps;
+      w.counters.lanes += c.lanes;
+    }
+  });
+  EulerCounters total;
+  for (const Worker& w : workers) {
+    total.lane_steps += w.counters.lane_steps;
+    total.lanes += w.counters.lanes;
+  }
+  return total;
+}
+
+}  // namespace nadir::sim
