@@ -429,7 +429,8 @@ CvodeResult CvodeIntegrator::run(double dt, long N, double mu, std::span<const d
   if (w.size() != static_cast<std::size_t>(N) * ch)
     throw InputError("CvodeIntegrator::run: w has " + std::to_string(w.size()) +
                      " entries, expected N × (m + n) = " + std::to_string(N) + " × " +
-                     std::to_string(ch));
+                     std::to_string(ch) + " = " + std::to_string(static_cast<std::size_t>(N) * ch) +
+                     " (row-major, w_k applied on [t_k, t_{k+1}))");
   if (!sink) throw InputError("CvodeIntegrator::run: the sink is empty");
 
   CvodeResult result;
@@ -461,9 +462,12 @@ CvodeResult CvodeIntegrator::run(double dt, long N, double mu, std::span<const d
     result.jac_evals += nje;
     return flag;
   };
+  double segment_start = 0.0, segment_end = 0.0;
   auto cvode_failure = [&](int flag, const char* call, double t) {
     std::string message = std::string(call) + " returned " + flag_name(flag) + " at t = " +
-                          format_double(t) + " s";
+                          format_double(t) + " s (constant-w segment [" +
+                          format_double(segment_start) + ", " + format_double(segment_end) +
+                          "] s)";
     if (!d.last_error.empty()) message += ": " + d.last_error;
     return fail(std::move(message));
   };
@@ -494,6 +498,8 @@ CvodeResult CvodeIntegrator::run(double dt, long N, double mu, std::span<const d
 
     const double t_start = static_cast<double>(k) * dt;
     const double t_end = static_cast<double>(e) * dt;
+    segment_start = t_start;
+    segment_end = t_end;
     // Restart: BDF's history (and its error estimate) is invalid across the jump in ẋ.
     int flag = CVodeReInit(mem, t_start, y);
     if (flag < 0) return cvode_failure(flag, "CVodeReInit", t_start);
