@@ -9,3 +9,16 @@ target_link_libraries(nadir_sim
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsolband_shared
           SUNDIALS::sunmatrixband_shared spdlog::spdlog)
 target_compile_definitions(nadir_sim PRIVATE NADIR_CASES_DIR="${CMAKE_SOURCE_DIR}/cases")
+# Built-in cases: cases/*.json embedded as raw string literals (the built-ins never read a file).
+# Re-generated at configure time; editing or adding a case file re-runs the configure step.
+file(GLOB NADIR_BUILTIN_CASES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cases/*.json)
+set(NADIR_BUILTIN_CASES_INC "")
+foreach(_case ${NADIR_BUILTIN_CASES})
+  get_filename_component(_case_name ${_case} NAME_WE)
+  file(READ ${_case} _case_text)
+  string(APPEND NADIR_BUILTIN_CASES_INC "{\"${_case_name}\", R\"nadir_case(${_case_text})nadir_case\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_case})
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_cases.inc
+     CONTENT "${NADIR_BUILTIN_CASES_INC}" @ONLY)
+target_include_directories(nadir_sim PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -32,6 +32,9 @@ struct LureModel {
   double base_mva = 100.0;  ///< MVA base of the per-unit system (μ = 1 is base_mva MW per channel)
   double f_s = 10.0;        ///< per-unit scaling frequency (Hz), ω_s = 2π f_s (METHOD.md §2)
   double recommended_dt = 0.005;  ///< the case's recommended Euler step (s)
+  // Added by the model builder (model.hpp); hand-built models may leave them empty.
+  Eigen::VectorXd delta_star;  ///< m + n, equilibrium bus angles δ* [G; L] (rad, reference 0)
+  Eigen::VectorXd P;           ///< m + n, net injections [G; L] at the equilibrium (pu, Σ = 0)
 
   int channels() const { return m + n; }
 };

@@ -1,0 +1,82 @@
+#pragma once
+// Reading and writing cases: the JSON case format (docs/case-format.md), the JSON sidecar with
+// the dynamic data a MATPOWER file does not carry, the built-in cases (cases/*.json embedded in
+// the library at build time: they never read a file) and load_case, which every command uses.
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "nadir/sim/network.hpp"
+
+namespace nadir::sim {
+
+/// The JSON case format, version 1 ("format": "nadir-case"). Every field is written, numbers
+/// in the shortest form that reads back to the same double: read(write(c)) == c exactly.
+nlohmann::ordered_json to_json(const Case& c);
+/// Parses a JSON case; InputError names `source` and the JSON path of the offending value
+/// (missing field, wrong type, unknown key, value outside its domain) and what is expected.
+Case case_from_json(const nlohmann::json& j, const std::string& source);
+
+/// The JSON text nadir writes: one element per line, 2-space indent, trailing newline.
+std::string case_to_json_text(const Case& c);
+/// Parses JSON text; a syntax error reports `source:line:column`.
+Case parse_case_json(std::string_view text, const std::string& source);
+Case read_case_json(const std::string& path);
+void write_case_json(const Case& c, const std::string& path);
+
+/// Dynamic data for a network case (the sidecar, "format": "nadir-dynamics"): case-wide values,
+/// sidecar-wide defaults and per-element values; anything absent stays unset.
+struct DynamicData {
+  struct Gen {
+    int bus = 0;                       ///< applies to every generator at this bus
+    std::optional<double> H, D_G, T, R;
+    std::string origin;                ///< "file.json: /generators/0"
+  };
+  struct BusData {
+    int id = 0;
+    std::optional<double> D_L;
+    std::string origin;
+  };
+  std::optional<std::string> name, description;
+  std::optional<double> f_s, recommended_dt;
+  std::optional<bool> governor;
+  std::optional<double> H, D_G, T, R, D_L;  ///< "defaults": for every element not listed
+  std::vector<Gen> generators;
+  std::vector<BusData> buses;
+  std::string source;
+};
+DynamicData read_sidecar(const std::string& path);
+DynamicData parse_sidecar(std::string_view text, const std::string& source);
+
+/// nadir's stated defaults for dynamic data nobody gave (Lee et al. 2019 values, METHOD.md §2).
+struct DynamicDefaults {
+  static constexpr double f_s = 10.0;             ///< Hz
+  static constexpr double recommended_dt = 0.005; ///< s
+  static constexpr double H_machine = 5.0;        ///< s on the machine base: H = 5·mbase/base_mva
+  static constexpr double D_G = 2.0;              ///< pu
+  static constexpr double T = 0.5;                ///< s
+  static constexpr double R = 0.05;               ///< pu (5 % droop)
+  static constexpr double D_L = 30.0;             ///< pu
+};
+
+/// Applies a sidecar to a network case. Values the sidecar gives override the case's. With
+/// `fill_missing` (MATPOWER import, where the dynamic fields arrive as NaN = "not given") every
+/// value neither the case file nor the sidecar gave is taken from DynamicDefaults, and one
+/// warning per quantity, naming every defaulted element and the value used, is appended to
+/// c.warnings.
+void apply_dynamic_data(Case& c, const DynamicData& d, bool fill_missing);
+
+/// Names of the built-in cases: "ieee9", "smib".
+std::vector<std::string> builtin_case_names();
+/// A built-in case (source "builtin:<name>"); InputError listing the names if unknown.
+Case builtin_case(std::string_view name);
+
+/// Dispatch: a built-in name, a .json case (a sidecar, if given, overrides its dynamic data) or
+/// a MATPOWER .m file (imported with the sidecar, defaults warned about). Warnings end up in
+/// the returned case's `warnings`. The case is validated (validate_case) before it is returned.
+Case load_case(std::string_view name_or_path, const std::string& sidecar = "");
+
+}  // namespace nadir::sim
