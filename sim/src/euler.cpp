@@ -87,22 +87,6 @@ struct EulerSimulator::Sparse {
   }
 };
 
-// Row blocks of B lanes each. S holds [x; v; w] (the step's input), so one sparse product gives
-// x_{k+1}; two copies are swapped every step.
-struct EulerWorkspace {
-  long stride = 0;  // lanes capacity B
-  std::vector<double> s_cur, s_nxt;  // (nx + lines + channels) × B
-  std::vector<double> z, arg;        // lines × B
-  std::vector<double> f_prev;        // m × B, f at sample k
-  std::vector<double> f_next;        // m × B, f at sample k + 1
-  std::vector<double> signals;       // kNumSignals·m × B
-  std::vector<double> w_chunk;       // chunk × channels × B, normalised w, [step][channel][lane]
-  std::vector<double> w_lane;        // chunk × channels, one lane's fill() target
-  std::vector<double> mu;            // B
-  std::vector<long> job;             // B, index into the caller's job list
-  std::vector<long> scenario;        // B
-};
-
 EulerSimulator::EulerSimulator(const LureModel& model, const EulerOptions& options)
     : model_(&model), options_(options) {
   options_.validate();

@@ -1,0 +1,100 @@
+#pragma once
+// μ*_Q, the scenario solution (METHOD.md §6): the largest disturbance scale μ such that every one
+// of Q sampled normalised disturbances keeps ρ(Ψ, 0) ≥ ε, found by a falsification-driven
+// bisection, with its audit, its risk bounds (METHOD.md §7) and an optional validation.
+//
+// Thresholds. For scenario i, T(i) is found on a fixed dyadic grid μ_j = j·h, h = μ_max / 2^K,
+// K = 3·⌈log₂(μ_max/tol)/3⌉ (so h ≤ tol), by octasection from the bracket [0, μ_max]: each level
+// tests the 7 interior points of the current bracket at once (7 lanes of one simulator block) and
+// keeps the sub-bracket below the first infeasible point. T(i) is the largest grid point found
+// feasible: μ_i* ∈ [T(i), T(i) + h] when the feasible set is an interval [0, μ_i*] (METHOD.md §6),
+// and T(i) depends on scenario i alone — never on the order in which scenarios are processed.
+//
+// Falsification. The bound μ̂ starts at μ_max. Scenarios are taken in rounds of fixed, growing
+// sizes (1, 2, 4, … up to round_size); every scenario of a round is checked once at the μ̂ of the
+// round's start, and only those that falsify it are refined (their T(i) computed, in parallel);
+// μ̂ then drops to the (r+1)-th smallest T found so far (r = discarded scenarios, 0 by default).
+// The rounds, their sizes and the grid are independent of thread count and simulator batch size,
+// so every number of the result is too.
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nadir/engine/check.hpp"
+
+namespace nadir::engine {
+
+struct BisectOptions {
+  double tol = 1e-6;         ///< absolute tolerance on μ (p.u.); grid step h ≤ tol
+  double mu_max = 100.0;     ///< search cap (p.u.); a scenario feasible here has μ_i* ≥ μ_max
+  double beta = 0.05;        ///< confidence parameter: statements hold with confidence 1 − β
+  int discard = 0;           ///< r: μ* is the (r+1)-th smallest threshold
+  int curve = -1;            ///< R ≥ 0: also report (μ*, ε) for every r = 0 … R
+  int audit_points = 50;     ///< K grid points in (0, μ*] checked on the critical scenario(s)
+  long validate = 0;         ///< M fresh scenarios checked at μ* (0 = no validation)
+  int round_size = 256;      ///< largest round of the falsification pass
+  bool naive = false;        ///< compute T(i) for every scenario (the oracle for tests, --all)
+  void validate_options(long Q) const;  ///< throws InputError naming field, value, rule, hint
+};
+
+/// One point of the resilience–risk trade-off.
+struct CurvePoint {
+  int discarded = 0;
+  double mu_star = 0.0;
+  long scenario = -1;        ///< the scenario whose threshold is μ* at this r
+  double eps_nonconvex = 1.0;  ///< ε(r + 1; Q, β), paper's bound with support size r + 1
+  double eps_discard = 1.0;  ///< convex discarding bound (valid when the audit passed)
+};
+
+struct AuditResult {
+  bool ran = false;
+  bool passed = true;
+  int points = 0;
+  std::vector<double> infeasible_mu;  ///< grid points in (0, μ*] found infeasible (a break)
+};
+
+struct ValidationResult {
+  bool ran = false;
+  long scenarios = 0;
+  long violations = 0;
+  double rate = 0.0;
+  double clopper_pearson_upper = 0.0;  ///< one-sided upper bound at confidence 1 − β
+};
+
+enum class BisectStatus { kOk, kNotBinding, kInfeasibleAtZero, kInterrupted };
+const char* to_string(BisectStatus status);
+
+struct BisectSummary {
+  BisectStatus status = BisectStatus::kOk;
+  long Q = 0;
+  double mu_star = 0.0;          ///< μ*_Q (p.u.), a grid point: μ*_Q ∈ [mu_star, mu_star + grid_step]
+  double grid_step = 0.0;        ///< h
+  long critical_scenario = -1;   ///< argmin T(i) (0-based; ties: smallest index)
+  int support_size = 0;          ///< s*: 1 (or r + 1 with discarding), 0 when not binding
+  double eps_nonconvex = 1.0;    ///< ε(s*; Q, β) of the paper's theorem
+  std::optional<double> eps_convex;  ///< 1 − β^(1/Q) (or the discarding bound); withheld if the audit broke
+  CheckResult critical_at_mu_star;   ///< verdict of the critical scenario at μ* (binding point)
+  CheckResult at_zero;               ///< verdict of the undisturbed system (μ = 0)
+  std::vector<double> mu_i;          ///< T(i) for every scenario (naive mode only; μ_max if ≥ μ_max)
+  std::vector<std::pair<long, double>> refined;  ///< (scenario, T) of every refined scenario
+  std::vector<CurvePoint> curve;
+  AuditResult audit;
+  ValidationResult validation;
+  long refinements = 0;
+  long long simulations = 0;
+  long long scenario_steps = 0;
+  long long full_pass_steps = 0;   ///< Q · N: what one pass of every scenario to the end costs
+};
+
+/// Runs the falsification-driven bisection over scenarios 0 … Q−1 of checker.source().
+/// validation_source (may be null) provides M fresh scenarios for options.validate.
+/// stop (may be null) is polled between rounds: when set, the run ends with status kInterrupted
+/// and mu_star an upper bound on μ*_Q over the scenarios checked so far.
+BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& options,
+                     const Checker* validation_checker = nullptr,
+                     const std::atomic<bool>* stop = nullptr,
+                     const std::function<void(long done, long total, double mu_hat)>& progress = {});
+
+}  // namespace nadir::engine

@@ -1,0 +1,94 @@
+#pragma once
+// Feasibility checks: simulate scenario i at disturbance scale μ, stream the outputs into the STL
+// monitor and stop as soon as the verdict ρ(Ψ, 0) ≥ ε (feasible) or < ε (infeasible) is certain.
+// Many checks run at once: lanes of the batched Euler simulator, or one CVODE instance per worker.
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "nadir/sim/cvode.hpp"
+#include "nadir/sim/euler.hpp"
+#include "nadir/sim/lure.hpp"
+#include "nadir/sim/scenarios.hpp"
+#include "nadir/stl/monitor.hpp"
+#include "nadir/stl/program.hpp"
+#include "nadir/stl/spec.hpp"
+
+namespace nadir::engine {
+
+/// Which integrator produces the trajectories.
+enum class Integrator { kEuler, kCvode };
+const char* to_string(Integrator integrator);
+Integrator integrator_from_string(std::string_view text);  ///< "euler" | "cvode"; InputError else
+
+struct CheckOptions {
+  Integrator integrator = Integrator::kEuler;
+  double eps = 0.0;          ///< robustness margin ε: feasible ⇔ ρ(Ψ, 0) ≥ ε
+  bool early_stop = true;    ///< stop a simulation once its verdict is certain
+  sim::EulerOptions euler;   ///< dt and steps are the problem's; batch_size etc.
+  sim::CvodeOptions cvode;   ///< tolerances of the reference
+  long hold_steps = 1;       ///< hint for CVODE: w changes only at multiples of this
+  void validate() const;
+};
+
+/// Verdict of one simulation.
+struct CheckResult {
+  bool feasible = false;
+  double rho_lower = 0.0;    ///< ρ(Ψ, 0) ≥ rho_lower (equal to rho_upper when run to the end)
+  double rho_upper = 0.0;    ///< ρ(Ψ, 0) ≤ rho_upper
+  stl::Decision decision;    ///< binding named sub-formula, generator instance and sample
+  long samples = 0;          ///< samples simulated before the verdict was certain
+  std::string status = "ok"; ///< "ok", "diverged" (NaN/Inf state) or "cvode_failed: <message>"
+};
+
+/// Counters, summed over all checks so far.
+struct CheckCounters {
+  long long simulations = 0;
+  long long scenario_steps = 0;
+};
+
+/// Runs checks for one problem (model, spec program, scenarios). Immutable; thread-safe calls.
+class Checker {
+ public:
+  /// The model, program and source must outlive the checker.
+  Checker(const sim::LureModel& model, const stl::Program& program,
+          const sim::ScenarioSource& source, const CheckOptions& options);
+  ~Checker();
+
+  /// results[j] = verdict of jobs[j]. Parallel (oneTBB); identical for any thread count.
+  CheckCounters check(std::span<const sim::LaneJob> jobs, std::span<CheckResult> results) const;
+
+  const CheckOptions& options() const { return options_; }
+  const sim::LureModel& model() const { return model_; }
+  const stl::Program& program() const { return program_; }
+  const sim::ScenarioSource& source() const { return source_; }
+
+ private:
+  const sim::LureModel& model_;
+  const stl::Program& program_;
+  const sim::ScenarioSource& source_;
+  CheckOptions options_;
+  std::unique_ptr<sim::EulerSimulator> euler_;
+};
+
+/// Trajectory of one scenario at one μ (for `nadir simulate`, plots and binding details):
+/// per sample k = 0 … N the signals f_g, rocof_g (g < m), zmax, and w_c (c < channels).
+struct Trajectory {
+  double dt = 0.0;
+  std::vector<double> f, rocof;  ///< (N+1) × m, row-major
+  std::vector<double> zmax;      ///< N+1
+  std::vector<double> w;         ///< N × channels (normalised, unscaled by μ)
+  long samples() const { return static_cast<long>(zmax.size()); }
+};
+
+/// Simulates one job to the end (no early stop), keeping the trajectory and the full monitor
+/// verdict (every named sub-formula's value).
+struct TrajectoryResult {
+  Trajectory trajectory;
+  CheckResult verdict;
+  std::vector<double> subformula_rho;  ///< per named sub-formula, ρ at sample 0
+};
+TrajectoryResult simulate_trajectory(const Checker& checker, const sim::LaneJob& job);
+
+}  // namespace nadir::engine

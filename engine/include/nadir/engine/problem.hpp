@@ -1,0 +1,88 @@
+#pragma once
+// A resilience problem assembled from user-level options: the case (built-in or file, with
+// settings), its Lur'e model, the STL spec compiled for the step Δt, the horizon, the scenario
+// set and the check options. Every command (simulate, bisect, compare, screen) builds one.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nadir/engine/check.hpp"
+#include "nadir/sim/model.hpp"
+#include "nadir/sim/network.hpp"
+#include "nadir/sim/stability.hpp"
+#include "nadir/sim/scenarios.hpp"
+#include "nadir/stl/monitor.hpp"
+#include "nadir/stl/program.hpp"
+#include "nadir/stl/spec.hpp"
+
+namespace nadir::engine {
+
+/// Where the disturbances come from.
+enum class ScenarioKind { kRandom, kFile, kProfile };
+
+struct ProblemOptions {
+  // Case.
+  std::string case_name = "ieee9";        ///< smib | ieee9 | FILE.json | FILE.m
+  std::string sidecar;                    ///< dynamic data for a MATPOWER file
+  std::vector<std::pair<std::string, double>> settings;  ///< --set NAME=VALUE (case or spec)
+  // Discretisation.
+  double dt = 0.0;                        ///< s; 0 = the case's recommended step
+  double horizon = 0.0;                   ///< s; 0 = the spec's horizon
+  bool allow_unstable = false;
+  // Spec.
+  std::string spec = "uk";                ///< preset name or file
+  std::optional<double> zbar;             ///< line-angle limit z̄ (rad), the spec's `zbar`
+  bool round_bounds = true;               ///< METHOD.md §5 window rounding when Δt does not divide a bound
+  double eps = 0.0;                       ///< robustness margin ε
+  // Integrator.
+  Integrator integrator = Integrator::kEuler;
+  double rtol = 1e-10, atol = 1e-12;      ///< CVODE tolerances
+  int batch_size = 64;                    ///< Euler lanes per block
+  // Scenarios.
+  ScenarioKind scenario_kind = ScenarioKind::kRandom;
+  long scenarios = 1000;                  ///< Q for random scenarios
+  std::uint64_t seed = 1;
+  double hold = 0.0;                      ///< s; 0 = Δt
+  std::vector<int> buses;                 ///< disturbed buses; empty = all m + n
+  std::string scenarios_file;
+  bool allow_unbounded = false;
+  std::string profile;                    ///< profile name for kProfile
+  void validate() const;
+};
+
+struct Problem {
+  ProblemOptions options;
+  sim::Case kase;
+  sim::ModelBuild build;
+  stl::Spec spec;
+  std::string spec_label;                 ///< preset name or file path
+  std::unique_ptr<stl::Program> program;
+  double dt = 0.0;
+  long steps = 0;                         ///< N
+  double horizon = 0.0;                   ///< N·Δt, s
+  long hold_steps = 1;
+  std::vector<int> channels;              ///< active channels
+  std::unique_ptr<sim::ScenarioSource> scenarios;
+  long Q = 0;
+  CheckOptions check;
+  std::vector<std::string> clipped;       ///< operators clipped by a horizon shorter than the spec's
+  std::vector<std::string> warnings;
+  sim::EulerStability stability;
+
+  /// The checker for this problem (scenarios as given).
+  std::unique_ptr<Checker> make_checker() const;
+  /// Signals names of the monitor: f, rocof, zmax.
+  static std::vector<std::string> signal_names();
+};
+
+/// Builds the problem; InputError for bad input (case, spec, scenarios, options).
+Problem make_problem(const ProblemOptions& options);
+
+/// A random scenario source on a disjoint part of the counter space (another stream), for
+/// validation: same hold and channels as the problem's.
+std::unique_ptr<sim::ScenarioSource> make_validation_scenarios(const Problem& problem, long count);
+
+}  // namespace nadir::engine
