@@ -20,5 +20,6 @@ enum ExitCode : int {
 using Runner = std::function<int()>;
 
 Runner add_case_command(CLI::App& parent);
+Runner add_risk_command(CLI::App& parent);
 
 }  // namespace nadir::app

@@ -275,8 +275,9 @@ BoundKind bound_kind_from_string(std::string_view name) {
 std::string bound_assumption(BoundKind kind) {
   switch (kind) {
     case BoundKind::nonconvex:
-      return "nonconvex scenario theory (Garatti & Campi 2024, Thm. 6, wait-and-judge): holds "
-             "without convexity, with the support size of the solution";
+      return "nonconvex scenario theory (Garatti & Campi 2024, Thm. 6, wait-and-judge): needs "
+             "no convexity, only i.i.d. scenarios; k is the support size of the solution (1 for "
+             "mu*)";
     case BoundKind::convex:
       return "one-variable convex scenario program: every scenario's feasible set is an interval "
              "[0, mu_i*] (the monotonicity audit passed), so mu* is the smallest of Q i.i.d. "

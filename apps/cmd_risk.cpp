@@ -1,0 +1,126 @@
+// `nadir risk` — the risk bound ε of a scenario solution (METHOD.md §7), or the smallest number
+// of scenarios Q that reaches a target ε. Only flag parsing and printing live here; the numerics
+// are nadir::engine::evaluate_risk / min_scenarios_for (engine/include/nadir/engine/risk.hpp).
+#include <charconv>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "nadir/engine/error.hpp"
+#include "nadir/engine/risk.hpp"
+
+namespace nadir::app {
+namespace {
+
+struct RiskFlags {
+  engine::RiskOptions options;
+  std::string bound = "nonconvex";
+  double target = 0.0;
+  bool json = false;
+  CLI::Option* q_opt = nullptr;
+  CLI::Option* target_opt = nullptr;
+  CLI::Option* bound_opt = nullptr;
+  CLI::Option* discard_opt = nullptr;
+};
+
+// Shortest text that reads back as exactly v.
+std::string g17(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+}  // namespace
+
+Runner add_risk_command(CLI::App& parent) {
+  auto* cmd = parent.add_subcommand(
+      "risk",
+      "Risk bound eps of a scenario solution: with confidence 1 - beta, a fresh disturbance breaks "
+      "the spec at mu* with probability at most eps. Or, with --target, the smallest Q reaching it");
+  auto f = std::make_shared<RiskFlags>();
+  f->q_opt = cmd->add_option("--Q", f->options.Q, "Number of scenarios Q (>= 1)");
+  f->target_opt = cmd->add_option("--target", f->target,
+                                  "Instead of --Q: print the smallest Q with eps <= this target");
+  f->q_opt->excludes(f->target_opt);
+  cmd->add_option("--k", f->options.k,
+                  "Support size s* for the nonconvex bound (default 1: the scenario solution mu*)")
+      ->capture_default_str();
+  cmd->add_option("--beta", f->options.beta, "Confidence parameter beta in (0, 1)")
+      ->capture_default_str();
+  f->bound_opt = cmd->add_option("--bound", f->bound,
+                                 "nonconvex (the paper's, always valid), convex (feasible sets "
+                                 "are intervals), discard (convex with --discard R removed)")
+                     ->capture_default_str();
+  f->discard_opt = cmd->add_option("--discard", f->options.discard,
+                                   "Scenarios removed (discard bound; implies --bound discard)");
+  cmd->add_flag("--json", f->json, "Print JSON on stdout instead of text");
+
+  return [f] {
+    auto& o = f->options;
+    const bool inverse = f->target_opt->count() > 0;
+    try {
+      if (!inverse && f->q_opt->count() == 0)
+        throw CLI::ValidationError("nadir risk", "give --Q N (the number of scenarios) or "
+                                                 "--target EPS (to find the smallest Q)");
+      o.bound = engine::bound_kind_from_string(f->bound);
+      if (f->discard_opt->count() > 0 && f->bound_opt->count() == 0)
+        o.bound = engine::BoundKind::discard;
+      // Out-of-range flag values are usage errors (exit 2) with the engine's message.
+      if (inverse)
+        o.validate_inverse(f->target);
+      else
+        o.validate();
+    } catch (const engine::InputError& e) {
+      if (f->json)
+        std::cout << nlohmann::json{{"status", "usage_error"}, {"error", e.what()}}.dump(2)
+                  << "\n";
+      throw CLI::ValidationError("nadir risk", e.what());
+    }
+
+    engine::RiskSummary s;
+    try {
+      s = inverse ? engine::min_scenarios_for(o, f->target) : engine::evaluate_risk(o);
+    } catch (const engine::InputError& e) {
+      if (f->json)
+        std::cout << nlohmann::json{{"status", "bad_input"}, {"error", e.what()}}.dump(2) << "\n";
+      throw;
+    }
+
+    const std::string kind(engine::to_string(s.bound));
+    if (f->json) {
+      nlohmann::json j{{"status", "ok"},
+                       {"bound", kind},
+                       {"beta", s.beta},
+                       {"Q", s.Q},
+                       {"eps", s.eps},
+                       {"assumption", s.assumption}};
+      if (s.bound == engine::BoundKind::nonconvex) j["k"] = s.k;
+      if (s.bound == engine::BoundKind::discard) j["discard"] = s.discard;
+      if (inverse) j["target_eps"] = f->target;
+      std::cout << j.dump(2) << "\n";
+      return int{kExitOk};
+    }
+    std::string what = "Q = " + std::to_string(s.Q);
+    if (s.bound == engine::BoundKind::nonconvex) what += ", k = " + std::to_string(s.k);
+    if (s.bound == engine::BoundKind::discard) what += ", discard = " + std::to_string(s.discard);
+    what += ", beta = " + g17(s.beta);
+    if (inverse) {
+      std::cout << "Q = " << s.Q << "\n"
+                << "  smallest Q with eps <= " << g17(f->target) << " under the " << kind
+                << " bound (" << what << " gives eps = " << g17(s.eps) << ")\n";
+    } else {
+      std::cout << "eps = " << g17(s.eps) << "\n"
+                << "  " << kind << " bound, " << what << "\n";
+    }
+    std::cout << "  With confidence 1 - beta = " << g17(1.0 - s.beta)
+              << ", the probability that a fresh scenario violates the spec at the scenario "
+                 "solution is at most eps.\n"
+              << "  Assumption: " << s.assumption << ".\n";
+    return int{kExitOk};
+  };
+}
+
+}  // namespace nadir::app
