@@ -20,6 +20,8 @@ enum ExitCode : int {
 using Runner = std::function<int()>;
 
 Runner add_case_command(CLI::App& parent);
+Runner add_simulate_command(CLI::App& parent);
+Runner add_bisect_command(CLI::App& parent);
 Runner add_risk_command(CLI::App& parent);
 
 }  // namespace nadir::app

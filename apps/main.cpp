@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   std::vector<std::pair<CLI::App*, Runner>> commands;
   auto add = [&](Runner r) { commands.emplace_back(app.get_subcommands({}).back(), std::move(r)); };
   add(add_case_command(app));
+  add(add_simulate_command(app));
+  add(add_bisect_command(app));
   add(add_risk_command(app));
 
   try {

@@ -1,0 +1,45 @@
+#include "output.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include <unistd.h>
+
+#include "nadir/sim/error.hpp"
+
+namespace nadir::app {
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text;
+    std::cout.flush();
+    return;
+  }
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw sim::InputError("cannot write '" + path + "': the folder does not exist or is not writable");
+    out << text;
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw sim::InputError("cannot write '" + path + "': write failed (disk full?)");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw sim::InputError("cannot write '" + path + "': rename of the temporary file failed");
+  }
+}
+
+nlohmann::ordered_json json_number(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  return x;
+}
+
+std::string json_text(const nlohmann::ordered_json& j) { return j.dump(2) + "\n"; }
+
+}  // namespace nadir::app

@@ -1,0 +1,20 @@
+#pragma once
+// Writing results: atomically (temporary file + rename, so a crash never leaves a half file in
+// place of a good one), with "-" meaning standard output; JSON numbers that may be non-finite.
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace nadir::app {
+
+/// Writes text to path ("-" = stdout) via path.tmp.<pid> and rename. Throws sim::InputError
+/// naming the path when it cannot be written.
+void write_text_atomic(const std::string& path, const std::string& text);
+
+/// A JSON number, or the strings "inf" / "-inf" / "nan" for non-finite values.
+nlohmann::ordered_json json_number(double x);
+
+/// Pretty JSON text (2-space indent) with a trailing newline.
+std::string json_text(const nlohmann::ordered_json& j);
+
+}  // namespace nadir::app

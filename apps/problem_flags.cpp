@@ -1,0 +1,87 @@
+#include "problem_flags.hpp"
+
+#include <charconv>
+#include <sstream>
+
+
+namespace nadir::app {
+
+void add_problem_flags(CLI::App* cmd, ProblemFlags& f, bool random_scenarios) {
+  auto& o = f.options;
+  cmd->add_option("--case", o.case_name, "Case: smib, ieee9, FILE.json or MATPOWER FILE.m")
+      ->capture_default_str();
+  cmd->add_option("--dyn", o.sidecar, "JSON sidecar with dynamic data for a MATPOWER case");
+  cmd->add_option("--set", f.sets,
+                  "NAME=VALUE: a case setting (f_s, load_scale, inertia_scale, H@2, …) or a spec "
+                  "parameter (F_nadir, zbar, …); repeatable")
+      ->take_all();
+  cmd->add_option("--dt", o.dt, "Euler step Δt in s (default: the case's recommended step)");
+  cmd->add_option("--horizon", o.horizon, "Simulated horizon in s (default: the spec's horizon)");
+  cmd->add_option("--spec", o.spec, "Spec: a preset (uk, uk-paper) or a spec file")->capture_default_str();
+  cmd->add_option("--zbar", f.zbar, "Line-angle limit z̄ in rad (default π/2, the spec's zbar)");
+  cmd->add_option("--eps", o.eps, "Robustness margin ε: feasible means ρ ≥ ε")->capture_default_str();
+  cmd->add_flag("--allow-unstable", o.allow_unstable, "Simulate although forward Euler is unstable at Δt");
+  cmd->add_option("--integrator", f.integrator, "euler (the paper's model) or cvode (continuous reference)")
+      ->check(CLI::IsMember({"euler", "cvode"}))
+      ->capture_default_str();
+  cmd->add_option("--rtol", o.rtol, "CVODE relative tolerance")->capture_default_str();
+  cmd->add_option("--atol", o.atol, "CVODE absolute tolerance")->capture_default_str();
+  cmd->add_option("--batch", o.batch_size, "Euler scenarios per block (lanes)")->capture_default_str();
+  cmd->add_option("--threads", f.threads, "Worker threads (default: all cores)");
+  if (random_scenarios) {
+    cmd->add_option("--scenarios", o.scenarios, "Number Q of random scenarios")->capture_default_str();
+    cmd->add_option("--seed", o.seed, "Seed of the counter-based generator")->capture_default_str();
+    cmd->add_option("--hold", o.hold, "Hold time h of w in s, a multiple of Δt (default Δt)");
+    cmd->add_option("--buses", f.buses, "Disturbed buses, e.g. 1,3,7,9 (default: all m + n buses)");
+    cmd->add_option("--scenarios-file", o.scenarios_file, "Read scenarios from .npy (Q,N,m+n) or CSV");
+    cmd->add_flag("--allow-unbounded", o.allow_unbounded, "Accept |w| > 1 in a scenario file");
+  }
+}
+
+namespace {
+double parse_number(const std::string& text, const std::string& what) {
+  double v = 0.0;
+  const char* b = text.data();
+  const char* e = b + text.size();
+  auto [p, ec] = std::from_chars(b, e, v);
+  if (ec != std::errc() || p != e)
+    throw CLI::ValidationError(what, "'" + text + "' is not a number");
+  return v;
+}
+}  // namespace
+
+engine::ProblemOptions resolve(ProblemFlags& f, const CLI::App* cmd) {
+  auto& o = f.options;
+  o.settings.clear();
+  for (const auto& s : f.sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw CLI::ValidationError("--set", "'" + s + "' is not NAME=VALUE (e.g. --set f_s=50)");
+    o.settings.emplace_back(s.substr(0, eq), parse_number(s.substr(eq + 1), "--set " + s.substr(0, eq)));
+  }
+  o.integrator = engine::integrator_from_string(f.integrator);
+  if (f.zbar != 0.0) o.zbar = f.zbar;
+  o.buses.clear();
+  if (!f.buses.empty()) {
+    std::stringstream ss(f.buses);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      int bus = 0;
+      auto [p, ec] = std::from_chars(item.data(), item.data() + item.size(), bus);
+      if (ec != std::errc() || p != item.data() + item.size())
+        throw CLI::ValidationError("--buses", "'" + item + "' is not a bus number (e.g. --buses 1,3,7,9)");
+      o.buses.push_back(bus);
+    }
+  }
+  if (cmd && cmd->get_option_no_throw("--scenarios-file") && !o.scenarios_file.empty())
+    o.scenario_kind = engine::ScenarioKind::kFile;
+  return o;
+}
+
+std::unique_ptr<tbb::global_control> limit_threads(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               static_cast<std::size_t>(threads));
+}
+
+}  // namespace nadir::app

@@ -1,0 +1,36 @@
+#pragma once
+// Command-line flags shared by simulate, bisect (and later compare, screen): they map straight
+// onto engine::ProblemOptions.
+#include <string>
+#include <vector>
+
+#include <memory>
+
+#include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
+
+#include "nadir/engine/problem.hpp"
+
+namespace nadir::app {
+
+struct ProblemFlags {
+  engine::ProblemOptions options;
+  std::vector<std::string> sets;      ///< NAME=VALUE
+  std::string integrator = "euler";
+  std::string buses;                  ///< "1,3,7,9"
+  double zbar = 0.0;                  ///< 0 = the spec's default
+  int threads = 0;                    ///< 0 = all cores
+};
+
+/// Adds --case --dyn --set --dt --horizon --spec --zbar --eps --allow-unstable --integrator
+/// --rtol --atol --batch --threads and, with `random_scenarios`, --scenarios --seed --hold
+/// --buses --scenarios-file --allow-unbounded.
+void add_problem_flags(CLI::App* cmd, ProblemFlags& flags, bool random_scenarios);
+
+/// Resolves the string-valued flags into flags.options (CLI::ValidationError on bad syntax).
+engine::ProblemOptions resolve(ProblemFlags& flags, const CLI::App* cmd);
+
+/// Applies --threads for the lifetime of the returned object.
+std::unique_ptr<tbb::global_control> limit_threads(int threads);  ///< null for threads ≤ 0
+
+}  // namespace nadir::app

@@ -1,0 +1,301 @@
+#include "nadir/engine/check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include "nadir/engine/error.hpp"
+
+namespace nadir::engine {
+
+const char* to_string(Integrator integrator) {
+  return integrator == Integrator::kEuler ? "euler" : "cvode";
+}
+
+Integrator integrator_from_string(std::string_view text) {
+  if (text == "euler") return Integrator::kEuler;
+  if (text == "cvode") return Integrator::kCvode;
+  throw InputError("unknown integrator '" + std::string(text) + "': expected euler or cvode");
+}
+
+void CheckOptions::validate() const {
+  if (!std::isfinite(eps))
+    throw InputError("check option eps = " + std::to_string(eps) +
+                     ": the robustness margin must be finite (e.g. --eps 0)");
+  if (hold_steps < 1)
+    throw InputError("check option hold_steps = " + std::to_string(hold_steps) + ": must be ≥ 1");
+  euler.validate();
+  cvode.validate();
+}
+
+namespace {
+
+constexpr double kInvTwoPi = 0.5 / std::numbers::pi;
+
+CheckResult verdict_of(const stl::BatchMonitor& mon, int lane, double eps, sim::LaneEnd how,
+                       long samples) {
+  CheckResult r;
+  r.samples = samples;
+  if (how == sim::LaneEnd::kDiverged) {
+    // A state that overflowed has no finite frequency: the grid code cannot hold.
+    r.feasible = false;
+    r.rho_lower = -INFINITY;
+    r.rho_upper = -INFINITY;
+    r.status = "diverged";
+    return r;
+  }
+  r.rho_lower = mon.lower(lane);
+  r.rho_upper = mon.upper(lane);
+  r.feasible = r.rho_lower >= eps;
+  r.decision = mon.decision(lane);
+  return r;
+}
+
+// Feeds the Euler simulator's samples into one vectorised monitor; writes verdicts by job index.
+class MonitorObserver final : public sim::StepObserver {
+ public:
+  MonitorObserver(const stl::Program& program, int m, int lanes, double eps, bool early_stop,
+                  std::span<CheckResult> results)
+      : mon_(program, m, lanes), eps_(eps), early_stop_(early_stop), results_(results) {}
+  void begin_block(long first_job, std::span<const sim::LaneJob> jobs) override {
+    (void)first_job;
+    mon_.reset(static_cast<int>(jobs.size()));
+  }
+  void on_sample(const sim::SampleBlock& b) override { mon_.push(b.signals, b.stride, b.active); }
+  bool lane_decided(int lane) const override { return early_stop_ && mon_.decided(lane, eps_); }
+  void end_lane(int lane, long job, sim::LaneEnd how, long samples) override {
+    results_[job] = verdict_of(mon_, lane, eps_, how, samples);
+  }
+  void move_lane(int src, int dst) override { mon_.move_lane(src, dst); }
+  void finish(int active) override { mon_.finish(active); }
+
+ private:
+  stl::BatchMonitor mon_;
+  double eps_;
+  bool early_stop_;
+  std::span<CheckResult> results_;
+};
+
+// Turns CVODE's samples x_k into the monitor's signals. rocof_k needs f_{k+1}, so sample k is
+// pushed when x_{k+1} arrives; the last sample N repeats the backward difference (as Euler does).
+class CvodeLane {
+ public:
+  CvodeLane(const sim::LureModel& model, const stl::Program& program)
+      : model_(model), mon_(program, model.m, 1), f_prev_(model.m), f_cur_(model.m),
+        sig_(sim::kNumSignals * model.m), z_(model.lines), y_(model.m) {}
+
+  stl::BatchMonitor& monitor() { return mon_; }
+
+  void reset() {
+    mon_.reset(1);
+    have_prev_ = false;
+  }
+
+  // Called with x_k; returns the signals of sample k−1 pushed (or nothing at k = 0).
+  void on_state(long k, std::span<const double> x, double dt, bool last,
+                Trajectory* traj) {
+    Eigen::Map<const Eigen::VectorXd> xv(x.data(), static_cast<Eigen::Index>(x.size()));
+    y_.noalias() = model_.C_y * xv;
+    z_.noalias() = model_.C_z * xv;
+    double zmax = 0.0;
+    for (int l = 0; l < model_.lines; ++l) zmax = std::max(zmax, std::fabs(z_[l]));
+    const int m = model_.m;
+    for (int g = 0; g < m; ++g) f_cur_[g] = 50.0 + y_[g] * kInvTwoPi;
+    if (have_prev_) {
+      for (int g = 0; g < m; ++g) {
+        last_rocof_[g] = (f_cur_[g] - f_prev_[g]) / dt;
+        sig_[g] = f_prev_[g];
+        sig_[m + g] = last_rocof_[g];
+        sig_[2 * m + g] = zmax_prev_;
+      }
+      push(traj);
+    }
+    if (last) {
+      if (!have_prev_) last_rocof_.assign(m, 0.0);
+      for (int g = 0; g < m; ++g) {
+        sig_[g] = f_cur_[g];
+        sig_[m + g] = last_rocof_[g];
+        sig_[2 * m + g] = zmax;
+      }
+      push(traj);
+    }
+    f_prev_ = f_cur_;
+    zmax_prev_ = zmax;
+    have_prev_ = true;
+    (void)k;
+  }
+
+ private:
+  void push(Trajectory* traj) {
+    mon_.push(sig_.data(), 1, 1);
+    if (traj) {
+      const int m = model_.m;
+      traj->f.insert(traj->f.end(), sig_.begin(), sig_.begin() + m);
+      traj->rocof.insert(traj->rocof.end(), sig_.begin() + m, sig_.begin() + 2 * m);
+      traj->zmax.push_back(sig_[2 * m]);
+    }
+  }
+
+  const sim::LureModel& model_;
+  stl::BatchMonitor mon_;
+  std::vector<double> f_prev_, f_cur_, sig_;
+  std::vector<double> last_rocof_ = std::vector<double>(model_.m, 0.0);
+  Eigen::VectorXd z_, y_;
+  double zmax_prev_ = 0.0;
+  bool have_prev_ = false;
+};
+
+struct CvodeWorker {
+  std::unique_ptr<sim::CvodeIntegrator> integrator;
+  std::unique_ptr<CvodeLane> lane;
+  std::vector<double> w;
+};
+
+CheckResult run_cvode(CvodeWorker& wk, const Checker& ch, const sim::LaneJob& job, bool early_stop,
+                      Trajectory* traj) {
+  const auto& opt = ch.options();
+  const auto& md = ch.model();
+  const long N = opt.euler.steps;
+  const int nc = md.channels();
+  wk.w.resize(static_cast<std::size_t>(N) * nc);
+  ch.source().fill(job.scenario, 0, N, wk.w);
+  if (traj) traj->w = wk.w;
+  CvodeLane& lane = *wk.lane;
+  lane.reset();
+  long samples = 0;
+  bool decided = false;
+  const double dt = opt.euler.dt;
+  auto sink = [&](long k, std::span<const double> x) {
+    lane.on_state(k, x, dt, k == N, traj);
+    samples = k + 1;
+    if (early_stop && k < N && lane.monitor().decided(0, opt.eps)) {
+      decided = true;
+      return false;
+    }
+    return true;
+  };
+  const sim::CvodeResult res = wk.integrator->run(dt, N, job.mu, wk.w, opt.hold_steps, sink);
+  CheckResult r;
+  if (res.status == sim::CvodeStatus::kFailed) {
+    r.feasible = false;
+    r.rho_lower = -INFINITY;
+    r.rho_upper = INFINITY;
+    r.samples = samples;
+    r.status = "cvode_failed: " + res.message;
+    return r;
+  }
+  if (!decided) lane.monitor().finish(1);
+  return verdict_of(lane.monitor(), 0, opt.eps,
+                    decided ? sim::LaneEnd::kDecided : sim::LaneEnd::kCompleted, samples);
+}
+
+// Records lane 0's samples of a one-lane block.
+class RecordingObserver final : public sim::StepObserver {
+ public:
+  RecordingObserver(const stl::Program& program, int m, int channels, double eps, Trajectory& t,
+                    CheckResult& result)
+      : mon_(program, m, 1), m_(m), channels_(channels), eps_(eps), traj_(t), result_(result) {}
+  void begin_block(long, std::span<const sim::LaneJob>) override { mon_.reset(1); }
+  void on_sample(const sim::SampleBlock& b) override {
+    mon_.push(b.signals, b.stride, b.active);
+    for (int g = 0; g < m_; ++g) {
+      traj_.f.push_back(b.signals[g * b.stride]);
+      traj_.rocof.push_back(b.signals[(m_ + g) * b.stride]);
+    }
+    traj_.zmax.push_back(b.signals[2 * m_ * b.stride]);
+    if (b.w)
+      for (int c = 0; c < channels_; ++c) traj_.w.push_back(b.w[c * b.stride]);
+  }
+  bool lane_decided(int) const override { return false; }
+  void end_lane(int lane, long, sim::LaneEnd how, long samples) override {
+    result_ = verdict_of(mon_, lane, eps_, how, samples);
+    if (how != sim::LaneEnd::kDiverged) subformulas = mon_.subformula_values(lane);
+  }
+  void move_lane(int src, int dst) override { mon_.move_lane(src, dst); }
+  void finish(int active) override { mon_.finish(active); }
+  std::vector<double> subformulas;
+
+ private:
+  stl::BatchMonitor mon_;
+  int m_, channels_;
+  double eps_;
+  Trajectory& traj_;
+  CheckResult& result_;
+};
+
+}  // namespace
+
+Checker::Checker(const sim::LureModel& model, const stl::Program& program,
+                 const sim::ScenarioSource& source, const CheckOptions& options)
+    : model_(model), program_(program), source_(source), options_(options) {
+  options_.validate();
+  if (source.channels() != model.channels())
+    throw InputError("scenarios have " + std::to_string(source.channels()) +
+                     " channels but the case has m + n = " + std::to_string(model.channels()));
+  if (source.steps() < options_.euler.steps)
+    throw InputError("scenarios have " + std::to_string(source.steps()) +
+                     " steps but the horizon needs " + std::to_string(options_.euler.steps));
+  // The Euler simulator refuses an unstable Δt unless allowed. CVODE runs never build it: the
+  // continuous-time reference has no step-size stability limit (that is what it is for).
+  if (options_.integrator == Integrator::kEuler)
+    euler_ = std::make_unique<sim::EulerSimulator>(model, options_.euler);
+}
+
+Checker::~Checker() = default;
+
+CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
+                             std::span<CheckResult> results) const {
+  CheckCounters counters;
+  if (jobs.empty()) return counters;
+  if (results.size() < jobs.size())
+    throw std::invalid_argument("Checker::check: results shorter than jobs");
+  if (options_.integrator == Integrator::kEuler) {
+    const sim::EulerCounters c = euler_->run(source_, jobs, [&] {
+      return std::make_unique<MonitorObserver>(program_, model_.m, options_.euler.batch_size,
+                                               options_.eps, options_.early_stop, results);
+    });
+    counters.simulations = c.lanes;
+    counters.scenario_steps = c.lane_steps;
+    return counters;
+  }
+  tbb::enumerable_thread_specific<CvodeWorker> workers;
+  tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t j) {
+    CvodeWorker& wk = workers.local();
+    if (!wk.integrator) {
+      wk.integrator = std::make_unique<sim::CvodeIntegrator>(model_, options_.cvode);
+      wk.lane = std::make_unique<CvodeLane>(model_, program_);
+    }
+    results[j] = run_cvode(wk, *this, jobs[j], options_.early_stop, nullptr);
+  });
+  counters.simulations = static_cast<long long>(jobs.size());
+  for (std::size_t j = 0; j < jobs.size(); ++j) counters.scenario_steps += std::max(0L, results[j].samples - 1);
+  return counters;
+}
+
+TrajectoryResult simulate_trajectory(const Checker& checker, const sim::LaneJob& job) {
+  TrajectoryResult out;
+  out.trajectory.dt = checker.options().euler.dt;
+  const auto& md = checker.model();
+  if (checker.options().integrator == Integrator::kCvode) {
+    CvodeWorker wk;
+    wk.integrator = std::make_unique<sim::CvodeIntegrator>(md, checker.options().cvode);
+    wk.lane = std::make_unique<CvodeLane>(md, checker.program());
+    out.verdict = run_cvode(wk, checker, job, false, &out.trajectory);
+    if (out.verdict.status == "ok") out.subformula_rho = wk.lane->monitor().subformula_values(0);
+    return out;
+  }
+  sim::EulerOptions eo = checker.options().euler;
+  eo.batch_size = 1;
+  sim::EulerSimulator sim1(md, eo);
+  auto ws = sim1.make_workspace();
+  RecordingObserver obs(checker.program(), md.m, md.channels(), checker.options().eps,
+                        out.trajectory, out.verdict);
+  sim1.run_block(*ws, checker.source(), 0, std::span<const sim::LaneJob>(&job, 1), obs);
+  out.subformula_rho = obs.subformulas;
+  return out;
+}
+
+}  // namespace nadir::engine

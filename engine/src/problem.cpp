@@ -1,0 +1,159 @@
+#include "nadir/engine/problem.hpp"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "nadir/engine/error.hpp"
+#include "nadir/sim/case_io.hpp"
+#include "nadir/sim/stability.hpp"
+
+namespace nadir::engine {
+
+void ProblemOptions::validate() const {
+  auto fail = [](const std::string& field, const std::string& value, const std::string& rule) {
+    throw InputError("option " + field + " = " + value + ": " + rule);
+  };
+  if (dt < 0.0 || !std::isfinite(dt)) fail("dt", std::to_string(dt), "must be > 0 seconds (0 = the case's step)");
+  if (horizon < 0.0 || !std::isfinite(horizon))
+    fail("horizon", std::to_string(horizon), "must be > 0 seconds (0 = the spec's horizon)");
+  if (hold < 0.0 || !std::isfinite(hold)) fail("hold", std::to_string(hold), "must be > 0 seconds (0 = Δt)");
+  if (zbar && !(*zbar > 0.0)) fail("zbar", std::to_string(*zbar), "the line-angle limit must be > 0 rad");
+  if (!std::isfinite(eps)) fail("eps", std::to_string(eps), "must be finite");
+  if (!(rtol > 0.0) || !(atol > 0.0))
+    fail("rtol/atol", std::to_string(rtol) + "/" + std::to_string(atol), "CVODE tolerances must be > 0");
+  if (batch_size < 1 || batch_size > 4096) fail("batch", std::to_string(batch_size), "must be in 1 … 4096");
+  if (scenario_kind == ScenarioKind::kRandom && scenarios < 1)
+    fail("scenarios", std::to_string(scenarios), "at least one scenario (Q ≥ 1)");
+  if (scenario_kind == ScenarioKind::kFile && scenarios_file.empty())
+    fail("scenarios-file", "''", "a file name is needed");
+}
+
+std::vector<std::string> Problem::signal_names() {
+  std::vector<std::string> names;
+  for (const char* s : sim::kSignalNames) names.emplace_back(s);
+  return names;
+}
+
+std::unique_ptr<Checker> Problem::make_checker() const {
+  return std::make_unique<Checker>(build.model, *program, *scenarios, check);
+}
+
+Problem make_problem(const ProblemOptions& options) {
+  options.validate();
+  Problem pb;
+  pb.options = options;
+  pb.kase = sim::load_case(options.case_name, options.sidecar);
+
+  // Spec first (its parameter names decide where each --set goes), then the case settings.
+  std::map<std::string, double> spec_params;
+  {
+    const stl::Spec probe = stl::load_spec(options.spec);
+    std::vector<std::pair<std::string, double>> case_settings;
+    for (const auto& [name, value] : options.settings) {
+      if (probe.find_param(name)) spec_params[name] = value;
+      else case_settings.emplace_back(name, value);
+    }
+    if (options.zbar) spec_params["zbar"] = *options.zbar;
+    for (const auto& [name, value] : case_settings) sim::apply_setting(pb.kase, name, value);
+  }
+  pb.spec = stl::load_spec(options.spec, spec_params);
+  pb.spec_label = options.spec;
+  for (const auto& w : pb.kase.warnings) pb.warnings.push_back(w);
+
+  pb.build = sim::build_model(pb.kase);
+  for (const auto& w : pb.build.warnings) pb.warnings.push_back(w);
+  const sim::LureModel& md = pb.build.model;
+
+  pb.dt = options.dt > 0.0 ? options.dt : pb.kase.recommended_dt;
+  pb.stability = sim::euler_stability(md, pb.dt);
+
+  stl::CompileOptions co;
+  co.dt = pb.dt;
+  co.round_bounds = options.round_bounds;
+  co.end = stl::EndMode::kStrict;
+  const auto names = Problem::signal_names();
+  {
+    const stl::Program full = stl::Program::compile(pb.spec, names, co);
+    const long spec_steps = full.horizon();
+    if (options.horizon > 0.0) {
+      const double n = options.horizon / pb.dt;
+      pb.steps = std::lround(n);
+      if (pb.steps < 1 || std::fabs(n - static_cast<double>(pb.steps)) > 1e-9 * std::max(1.0, n))
+        throw InputError("option horizon = " + std::to_string(options.horizon) +
+                         " s: must be a positive whole multiple of dt = " + std::to_string(pb.dt) + " s");
+    } else {
+      pb.steps = std::max(1L, spec_steps);
+    }
+    if (pb.steps < spec_steps) {
+      // METHOD.md §5: a horizon shorter than the spec's clips every window at the last sample.
+      co.end = stl::EndMode::kTruncate;
+      pb.clipped = full.clipped_operators(pb.steps + 1);
+      std::string list;
+      for (const auto& c : pb.clipped) list += (list.empty() ? "" : ", ") + c;
+      pb.warnings.push_back("the horizon " + std::to_string(pb.steps * pb.dt) +
+                            " s is shorter than the spec's " + std::to_string(spec_steps * pb.dt) +
+                            " s: windows are clipped at the last sample (empty always → +inf, "
+                            "empty eventually → −inf) in: " + list);
+    }
+  }
+  pb.program = std::make_unique<stl::Program>(stl::Program::compile(pb.spec, names, co));
+  pb.horizon = static_cast<double>(pb.steps) * pb.dt;
+
+  pb.hold_steps = options.hold > 0.0 ? sim::hold_steps_from_seconds(options.hold, pb.dt) : 1;
+  if (!options.buses.empty())
+    pb.channels = sim::channels_from_buses(options.buses, md.gen_buses, md.load_buses);
+
+  switch (options.scenario_kind) {
+    case ScenarioKind::kRandom: {
+      sim::RandomScenarioOptions ro;
+      ro.seed = options.seed;
+      ro.hold_steps = pb.hold_steps;
+      ro.active_channels = pb.channels;
+      ro.channels = md.channels();
+      ro.steps = pb.steps;
+      pb.scenarios = sim::make_random_scenarios(ro, options.scenarios);
+      break;
+    }
+    case ScenarioKind::kFile:
+      pb.scenarios = sim::read_scenarios_file(options.scenarios_file, md.channels(), pb.steps,
+                                              options.allow_unbounded);
+      break;
+    case ScenarioKind::kProfile: {
+      sim::ProfileOptions po;
+      po.dt = pb.dt;
+      po.steps = pb.steps;
+      po.channels = md.channels();
+      po.active_channels = pb.channels;
+      po.seed = options.seed;
+      pb.scenarios = sim::make_profile(options.profile, po);
+      break;
+    }
+  }
+  pb.Q = pb.scenarios->count();
+
+  pb.check.integrator = options.integrator;
+  pb.check.eps = options.eps;
+  pb.check.euler.dt = pb.dt;
+  pb.check.euler.steps = pb.steps;
+  pb.check.euler.batch_size = options.batch_size;
+  pb.check.euler.allow_unstable = options.allow_unstable;
+  pb.check.cvode.rtol = options.rtol;
+  pb.check.cvode.atol = options.atol;
+  pb.check.hold_steps = pb.hold_steps;
+  return pb;
+}
+
+std::unique_ptr<sim::ScenarioSource> make_validation_scenarios(const Problem& pb, long count) {
+  sim::RandomScenarioOptions ro;
+  // A different Philox key word gives an independent stream: the validation scenarios share no
+  // counter/key pair with the Q scenarios of the run.
+  ro.seed = pb.options.seed ^ 0x9E3779B97F4A7C15ULL;
+  ro.hold_steps = pb.hold_steps;
+  ro.active_channels = pb.channels;
+  ro.channels = pb.build.model.channels();
+  ro.steps = pb.steps;
+  return sim::make_random_scenarios(ro, count);
+}
+
+}  // namespace nadir::engine

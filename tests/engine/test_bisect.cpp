@@ -1,0 +1,212 @@
+// Falsification-driven bisection: thresholds against closed forms on the linearised model,
+// agreement with naive per-scenario bisection, cost, and independence of threads/batch size.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "nadir/engine/bisect.hpp"
+#include "nadir/engine/problem.hpp"
+#include "nadir/engine/risk.hpp"
+
+namespace nadir::engine {
+namespace {
+
+Problem make(const std::string& kase, double horizon, long Q, double hold = 0.0) {
+  ProblemOptions o;
+  o.case_name = kase;
+  o.horizon = horizon;
+  o.scenarios = Q;
+  o.hold = hold;
+  o.seed = 11;
+  return make_problem(o);
+}
+
+// μ_i* of the linearised model from the unit-μ trajectory. Every signal of the `uk` spec is
+// affine in μ (f = 50 + μ·y₁/2π, rocof = μ·r₁, zmax = μ·z₁), so each predicate `c₀ + μ·g(k) ≥ 0`
+// holds exactly for μ ≤ c₀/(−g(k)) when g(k) < 0; μ_i* is the minimum of those ratios over the
+// samples of each window (clipped at the horizon) and over generators.
+double linear_threshold(const Problem& pb, const Trajectory& t, double zbar) {
+  const int m = pb.build.model.m;
+  const long n = t.samples();
+  auto win = [&](double a, double b) {
+    const long lo = static_cast<long>(std::ceil(a / pb.dt - 1e-9));
+    const long hi = std::min(n - 1, static_cast<long>(std::floor(b / pb.dt + 1e-9)));
+    return std::pair<long, long>(lo, hi);
+  };
+  double best = INFINITY;
+  auto bound = [&](double margin, double slope) {  // predicate margin − μ·slope ≥ 0
+    if (slope > 0) best = std::min(best, margin / slope);
+  };
+  for (int g = 0; g < m; ++g) {
+    auto [a1, b1] = win(0, 0.5);
+    for (long k = a1; k <= b1; ++k) {
+      bound(1.0, t.rocof[k * m + g]);
+      bound(1.0, -t.rocof[k * m + g]);
+    }
+    struct Band { double a, b, lo, hi; };
+    for (const Band& band : {Band{0, 10, 49.2, 50.2}, Band{30, 60, 49.5, 50.2}, Band{60, 1800, 49.8, 50.2}}) {
+      auto [lo, hi] = win(band.a, band.b);
+      for (long k = lo; k <= hi; ++k) {
+        const double d = t.f[k * m + g] - 50.0;  // deviation at μ = 1
+        bound(band.hi - 50.0, d);
+        bound(50.0 - band.lo, -d);
+      }
+    }
+  }
+  for (long k = 0; k < n; ++k) bound(zbar, t.zmax[k]);
+  return best;
+}
+
+TEST(Bisect, LinearThresholdsMatchClosedFormFromOneSimulation) {
+  for (const std::string kase : {"smib", "ieee9"}) {
+    Problem pb = make(kase, kase == "smib" ? 100.0 : 40.0, 200, kase == "smib" ? 0.5 : 0.5);
+    pb.check.euler.linear_only = true;
+    const auto checker = pb.make_checker();
+    BisectOptions bo;
+    bo.naive = true;
+    bo.audit_points = 0;
+    const BisectSummary s = bisect(*checker, pb.Q, bo);
+    ASSERT_EQ(s.mu_i.size(), 200u);
+    for (long i = 0; i < pb.Q; ++i) {
+      const TrajectoryResult tr = simulate_trajectory(*checker, {i, 1.0});
+      const double closed = std::min(linear_threshold(pb, tr.trajectory, std::numbers::pi / 2), bo.mu_max);
+      // T(i) is the largest feasible grid point: closed − h < T ≤ closed, up to rounding of the
+      // simulation at μ versus μ × (simulation at 1), which can move a boundary by one step h.
+      EXPECT_LE(s.mu_i[i], closed + s.grid_step) << kase << " scenario " << i;
+      EXPECT_GE(s.mu_i[i], closed - 2 * s.grid_step) << kase << " scenario " << i;
+    }
+  }
+}
+
+TEST(Bisect, FalsificationDrivenEqualsNaiveAndCostsLess) {
+  for (const std::string kase : {"smib", "ieee9"}) {
+    const Problem pb = make(kase, kase == "smib" ? 200.0 : 20.0, 150);
+    const auto checker = pb.make_checker();
+    BisectOptions bo;
+    bo.audit_points = 0;
+    const BisectSummary fast = bisect(*checker, pb.Q, bo);
+    bo.naive = true;
+    const BisectSummary naive = bisect(*checker, pb.Q, bo);
+    const auto it = std::min_element(naive.mu_i.begin(), naive.mu_i.end());
+    EXPECT_EQ(fast.mu_star, *it) << kase;
+    EXPECT_EQ(fast.critical_scenario, it - naive.mu_i.begin()) << kase;
+    EXPECT_LT(fast.scenario_steps, naive.scenario_steps) << kase;
+    std::printf("%s: falsification-driven %lld scenario-steps, naive %lld (%.1f×), full pass %lld\n",
+                kase.c_str(), fast.scenario_steps, naive.scenario_steps,
+                static_cast<double>(naive.scenario_steps) / fast.scenario_steps, fast.full_pass_steps);
+  }
+}
+
+TEST(Bisect, ResultIndependentOfThreadsAndBatchSize) {
+  Problem pb = make("ieee9", 10.0, 300);
+  BisectOptions bo;
+  std::vector<BisectSummary> runs;
+  for (int threads : {1, 2}) {
+    for (int batch : {1, 7, 64}) {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+      pb.check.euler.batch_size = batch;
+      const auto checker = pb.make_checker();
+      runs.push_back(bisect(*checker, pb.Q, bo));
+    }
+  }
+  for (const auto& r : runs) {
+    EXPECT_EQ(r.mu_star, runs[0].mu_star);
+    EXPECT_EQ(r.critical_scenario, runs[0].critical_scenario);
+    EXPECT_EQ(r.simulations, runs[0].simulations);
+    EXPECT_EQ(r.scenario_steps, runs[0].scenario_steps);
+    EXPECT_EQ(r.refined, runs[0].refined);
+    EXPECT_EQ(r.critical_at_mu_star.decision.sample, runs[0].critical_at_mu_star.decision.sample);
+  }
+}
+
+TEST(Bisect, RiskCarriesSupportSizeOneAndConvexBoundAfterAudit) {
+  const Problem pb = make("smib", 100.0, 100);
+  const auto checker = pb.make_checker();
+  BisectOptions bo;
+  const BisectSummary s = bisect(*checker, pb.Q, bo);
+  ASSERT_EQ(s.status, BisectStatus::kOk);
+  EXPECT_EQ(s.support_size, 1);
+  EXPECT_DOUBLE_EQ(s.eps_nonconvex, eps_nonconvex(1, 100, 0.05));
+  ASSERT_TRUE(s.audit.ran);
+  EXPECT_TRUE(s.audit.passed);
+  ASSERT_TRUE(s.eps_convex.has_value());
+  EXPECT_DOUBLE_EQ(*s.eps_convex, eps_convex(100, 0.05));
+  // The critical scenario at μ* meets the spec and one grid step above it does not.
+  EXPECT_TRUE(s.critical_at_mu_star.feasible);
+  CheckResult above;
+  const sim::LaneJob job{s.critical_scenario, s.mu_star + s.grid_step};
+  checker->check(std::span<const sim::LaneJob>(&job, 1), std::span<CheckResult>(&above, 1));
+  EXPECT_FALSE(above.feasible);
+}
+
+TEST(Bisect, DiscardKeepsTheRPlusFirstSmallestAndCurveIsMonotone) {
+  const Problem pb = make("smib", 100.0, 60);
+  const auto checker = pb.make_checker();
+  BisectOptions bo;
+  bo.naive = true;
+  bo.audit_points = 0;
+  const BisectSummary naive = bisect(*checker, pb.Q, bo);
+  std::vector<double> sorted = naive.mu_i;
+  std::sort(sorted.begin(), sorted.end());
+  bo.naive = false;
+  bo.discard = 3;
+  bo.curve = 5;
+  const BisectSummary s = bisect(*checker, pb.Q, bo);
+  EXPECT_EQ(s.mu_star, sorted[3]);
+  ASSERT_EQ(s.curve.size(), 6u);
+  for (int r = 0; r <= 5; ++r) {
+    EXPECT_EQ(s.curve[r].mu_star, sorted[r]) << r;
+    if (r > 0) EXPECT_LE(s.curve[r - 1].eps_discard, s.curve[r].eps_discard);
+  }
+}
+
+TEST(Bisect, InfeasibleAtZeroIsReportedWithTheFailingSubformula) {
+  ProblemOptions o;
+  o.case_name = "smib";
+  o.horizon = 100;
+  o.scenarios = 10;
+  o.eps = 0.5;  // larger than every margin of the undisturbed system (0.2 Hz is the smallest)
+  const Problem pb = make_problem(o);
+  const auto checker = pb.make_checker();
+  const BisectSummary s = bisect(*checker, pb.Q, BisectOptions{});
+  EXPECT_EQ(s.status, BisectStatus::kInfeasibleAtZero);
+  EXPECT_FALSE(s.at_zero.feasible);
+  EXPECT_GE(s.at_zero.decision.subformula, 0);
+}
+
+TEST(Bisect, NotBindingBelowTheCapGivesSupportZero) {
+  const Problem pb = make("smib", 100.0, 5);
+  const auto checker = pb.make_checker();
+  BisectOptions bo;
+  bo.mu_max = 1e-3;  // far below every threshold
+  bo.tol = 1e-5;
+  const BisectSummary s = bisect(*checker, pb.Q, bo);
+  EXPECT_EQ(s.status, BisectStatus::kNotBinding);
+  EXPECT_EQ(s.support_size, 0);
+  EXPECT_EQ(s.mu_star, bo.mu_max);
+  EXPECT_DOUBLE_EQ(s.eps_nonconvex, eps_nonconvex(0, 5, 0.05));
+}
+
+TEST(BisectOptions, ValidateNamesFieldAndRule) {
+  BisectOptions bo;
+  bo.beta = 1.5;
+  EXPECT_THROW(bo.validate_options(10), InputError);
+  bo = {};
+  bo.tol = 0;
+  EXPECT_THROW(bo.validate_options(10), InputError);
+  bo = {};
+  bo.discard = 10;
+  try {
+    bo.validate_options(10);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("discard"), std::string::npos);
+  }
+  EXPECT_THROW(BisectOptions{}.validate_options(0), InputError);
+}
+
+}  // namespace
+}  // namespace nadir::engine
