@@ -8,6 +8,7 @@
 #include <tbb/global_control.h>
 
 #include "nadir/engine/bisect.hpp"
+#include "nadir/engine/error.hpp"
 #include "nadir/engine/problem.hpp"
 #include "nadir/engine/risk.hpp"
 

@@ -1,0 +1,49 @@
+// Scenario-steps per second of the batched Euler simulator driving the `uk` STL monitor (the
+// inner loop of every nadir command), for smib and ieee9, on 1 and 2 threads.
+//
+//   build/bin/bench_euler --benchmark_out=euler.json --benchmark_out_format=json
+//
+// Every scenario is simulated to the end (μ small enough to stay feasible, so no early stop):
+// the figure is the cost of a full pass, the dominant cost of `nadir bisect`.
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include "nadir/engine/check.hpp"
+#include "nadir/engine/problem.hpp"
+
+namespace {
+
+using namespace nadir;
+
+void run(benchmark::State& state, const char* kase, double horizon, double mu, bool monitor) {
+  const int threads = static_cast<int>(state.range(0));
+  tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+  engine::ProblemOptions o;
+  o.case_name = kase;
+  o.horizon = horizon;
+  o.scenarios = 512;
+  engine::Problem pb = engine::make_problem(o);
+  if (!monitor) pb.check.early_stop = false;
+  const auto checker = pb.make_checker();
+  std::vector<sim::LaneJob> jobs;
+  for (long i = 0; i < pb.Q; ++i) jobs.push_back({i, mu});
+  std::vector<engine::CheckResult> res(jobs.size());
+  long long steps = 0;
+  for (auto _ : state) {
+    const auto c = checker->check(jobs, res);
+    steps += c.scenario_steps;
+    benchmark::DoNotOptimize(res.data());
+  }
+  state.counters["scenario_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["threads"] = threads;
+}
+
+void BM_EulerUk_smib(benchmark::State& s) { run(s, "smib", 1800.0, 0.1, true); }
+void BM_EulerUk_ieee9(benchmark::State& s) { run(s, "ieee9", 30.0, 0.1, true); }
+
+}  // namespace
+
+BENCHMARK(BM_EulerUk_smib)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EulerUk_ieee9)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
