@@ -271,6 +271,8 @@ Case case_from_json(const nlohmann::json& j, const std::string& source) {
   c.governor = rd.boolean(j, "", "governor", true);
 
   const json& gens = rd.array(j, "", "generators", "generators {bus, Pg, H, D_G, T, R, ...}");
+  if (gens.empty())
+    rd.fail("/generators", "no generator; a network case needs at least one generator (inertia M > 0)");
   std::set<int> gen_buses;
   for (std::size_t k = 0; k < gens.size(); ++k) {
     const std::string p = "/generators/" + std::to_string(k);
@@ -553,7 +555,7 @@ void apply_dynamic_data(Case& c, const DynamicData& d, bool fill_missing) {
     c.warnings.push_back(lead + s);
   }
   const std::map<std::string, std::pair<std::string, std::string>> what = {
-      {"H", {"H", "s (5 s on the machine base: 5*mbase/base_mva)"}},
+      {"H", {"H", "s (5 s on the machine base, i.e. 5*mbase/base_mva s on the case base)"}},
       {"D_G", {"D_G", "pu"}},
       {"T", {"T", "s"}},
       {"R", {"R", "pu"}},

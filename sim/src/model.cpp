@@ -167,7 +167,8 @@ ModelBuild build_network(const Case& c, const ModelOptions& o) {
     b.power_flow_iterations = pf.iterations;
     b.power_flow_mismatch = pf.mismatch;
     if (!pf.converged)
-      throw NoEquilibriumError(who + ": no operating point: the AC power flow failed (" + pf.message +
+      throw NoEquilibriumError(who + ": no equilibrium: the AC power flow has no solution (" +
+                                   pf.message +
                                    ", from the case's voltages and from a flat start); the load "
                                    "is likely beyond what the network can carry",
                                std::numeric_limits<double>::quiet_NaN());

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <numbers>
+#include <utility>
 
 #include "nadir/sim/error.hpp"
 
@@ -80,7 +81,7 @@ namespace {
 
 /// One Newton attempt from V0. pvpq / pq: bus indices of the angle and magnitude unknowns.
 PowerFlowResult newton_pf(const Eigen::MatrixXcd& Y, const Eigen::VectorXcd& S,
-                          Eigen::VectorXcd V, const std::vector<int>& pvpq,
+                          Eigen::VectorXd Vm, Eigen::VectorXd Va, const std::vector<int>& pvpq,
                           const std::vector<int>& pq, const PowerFlowOptions& o) {
   PowerFlowResult r;
   const Eigen::Index na = static_cast<Eigen::Index>(pvpq.size());
@@ -92,6 +93,9 @@ PowerFlowResult newton_pf(const Eigen::MatrixXcd& Y, const Eigen::VectorXcd& S,
     for (Eigen::Index k = 0; k < nm; ++k) F(na + k) = mis(pq[k]).imag();
     return F.size() ? F.lpNorm<Eigen::Infinity>() : 0.0;
   };
+  // Magnitudes and angles are the iterates (so PV set points stay exact to the last bit).
+  Eigen::VectorXcd V(Vm.size());
+  for (Eigen::Index i = 0; i < V.size(); ++i) V(i) = std::polar(Vm(i), Va(i));
   double norm = mismatch(V);
   Eigen::MatrixXd J(na + nm, na + nm);
   for (int it = 0; it <= o.max_iterations; ++it) {
@@ -129,8 +133,6 @@ PowerFlowResult newton_pf(const Eigen::MatrixXcd& Y, const Eigen::VectorXcd& S,
       r.message = "singular power-flow Jacobian";
       break;
     }
-    Eigen::VectorXd Va = V.unaryExpr([](cd v) { return std::arg(v); }).real();
-    Eigen::VectorXd Vm = V.cwiseAbs();
     for (Eigen::Index k = 0; k < na; ++k) Va(pvpq[k]) += dx(k);
     for (Eigen::Index k = 0; k < nm; ++k) Vm(pq[k]) += dx(na + k);
     for (Eigen::Index i = 0; i < V.size(); ++i) V(i) = std::polar(Vm(i), Va(i));
@@ -139,8 +141,8 @@ PowerFlowResult newton_pf(const Eigen::MatrixXcd& Y, const Eigen::VectorXcd& S,
   if (!r.converged && r.message.empty())
     r.message = "no convergence in " + std::to_string(o.max_iterations) +
                 " Newton iterations (mismatch " + num(r.mismatch) + " pu)";
-  r.Vm = V.cwiseAbs();
-  r.Va = V.unaryExpr([](cd v) { return std::arg(v); }).real();
+  r.Vm = Vm;
+  r.Va = Va;
   const Eigen::VectorXcd Sc = V.cwiseProduct((Y * V).conjugate());
   r.P = Sc.real();
   r.Q = Sc.imag();
@@ -178,17 +180,18 @@ PowerFlowResult solve_power_flow(const Case& c, const PowerFlowOptions& o) {
   if (ref < 0) throw InputError(c.source + ": no reference bus for the AC power flow");
 
   auto start = [&](bool flat) {
-    Eigen::VectorXcd V(nb);
+    Eigen::VectorXd Vm(nb), Va(nb);
     for (Eigen::Index i = 0; i < nb; ++i) {
-      const double vm = types[i] == BusType::PQ ? (flat ? 1.0 : c.buses[i].Vm) : vset[i];
-      const double va = flat ? 0.0 : c.buses[i].Va * std::numbers::pi / 180.0;
-      V(i) = std::polar(vm, va);
+      Vm(i) = types[i] == BusType::PQ ? (flat ? 1.0 : c.buses[i].Vm) : vset[i];
+      Va(i) = flat ? 0.0 : c.buses[i].Va * std::numbers::pi / 180.0;
     }
-    return V;
+    return std::pair{Vm, Va};
   };
-  PowerFlowResult r = newton_pf(Y, S, start(false), pvpq, pq, o);
+  const auto [vm0, va0] = start(false);
+  PowerFlowResult r = newton_pf(Y, S, vm0, va0, pvpq, pq, o);
   if (!r.converged) {
-    PowerFlowResult flat = newton_pf(Y, S, start(true), pvpq, pq, o);
+    const auto [vm1, va1] = start(true);
+    PowerFlowResult flat = newton_pf(Y, S, vm1, va1, pvpq, pq, o);
     flat.flat_start = true;
     if (flat.converged || flat.mismatch < r.mismatch) r = std::move(flat);
   }
