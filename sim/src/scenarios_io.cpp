@@ -210,6 +210,8 @@ std::unique_ptr<ScenarioSource> read_csv(const std::string& path, std::string te
   std::size_t pos = 0;
   bool header_done = false;
   std::string_view all(text);
+  std::vector<std::string_view> f;
+  f.reserve(ncols);
   while (pos < all.size()) {
     std::size_t e = all.find('\n', pos);
     if (e == std::string_view::npos) e = all.size();
@@ -218,9 +220,8 @@ std::unique_ptr<ScenarioSource> read_csv(const std::string& path, std::string te
     ++line_no;
     if (line.empty()) continue;
     const auto at = [&] { return path + ":" + std::to_string(line_no) + ": "; };
-    // Split into fields.
-    std::vector<std::string_view> f;
-    f.reserve(ncols);
+    // Split into fields (the vector is reused: no allocation per row).
+    f.clear();
     std::size_t p = 0;
     while (true) {
       const std::size_t c = line.find(',', p);

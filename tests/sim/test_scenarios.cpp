@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "nadir/sim/error.hpp"
@@ -195,6 +196,31 @@ TEST(RandomScenarios, MomentsCorrelationAndHistogramAreThoseOfTheUniformLaw) {
   EXPECT_LT(std::fabs(sum2 / dn - 1.0 / 3.0), 6.0 * std::sqrt(4.0 / (45.0 * dn)));
   EXPECT_LT(std::fabs(lag / nlag), 6.0 * std::sqrt(1.0 / (9.0 * nlag)));
   for (long b : bins) EXPECT_LT(std::fabs(b - 0.1 * dn), 6.0 * std::sqrt(0.09 * dn));
+}
+
+// fill() is const and keeps no state: concurrent calls from several threads, each on its own
+// scenarios and with its own block size, give exactly the single-threaded values.
+TEST(RandomScenarios, ConcurrentFillsGiveTheSingleThreadedValues) {
+  RandomScenarioOptions o;
+  o.channels = 9;
+  o.steps = 500;
+  o.hold_steps = 2;
+  auto src = make_random_scenarios(o, 64);
+  std::vector<std::vector<double>> serial(64);
+  for (long i = 0; i < 64; ++i) serial[i] = fill_all(*src, i);
+  std::vector<std::vector<double>> par(64, std::vector<double>(500 * 9));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      const long blk = 1 + 13 * t;
+      for (long i = t; i < 64; i += 4)
+        for (long k0 = 0; k0 < 500; k0 += blk) {
+          const long len = std::min(blk, 500 - k0);
+          src->fill(i, k0, len, std::span<double>(par[i].data() + k0 * 9, len * 9));
+        }
+    });
+  for (auto& th : threads) th.join();
+  for (long i = 0; i < 64; ++i) EXPECT_EQ(par[i], serial[i]) << i;
 }
 
 TEST(RandomScenarios, FillRejectsOutOfRangeArguments) {
