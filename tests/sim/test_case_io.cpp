@@ -217,6 +217,14 @@ TEST(JsonCaseBadInput, NonPositiveInertiaNamesThePathAndRule) {
   EXPECT_CONTAINS(msg, "M = 2H/w_s");
 }
 
+TEST(JsonCaseBadInput, NonPositiveSmibInertiaNamesThePath) {
+  json j = json::parse(case_to_json_text(builtin_case("smib")));
+  j["smib"]["M"] = -1.0;
+  const std::string msg = message_of([&] { load_and_build(j); });
+  EXPECT_CONTAINS(msg, "/smib/M");
+  EXPECT_CONTAINS(msg, "M > 0");
+}
+
 TEST(JsonCaseBadInput, NonPositiveLoadDampingNamesThePath) {
   json j = ieee9_json();
   j["buses"][6]["D_L"] = -3.0;
