@@ -229,6 +229,31 @@ TEST(CvodeIntegrator, NonFiniteDisturbanceIsAFailedStatusAndIntegratorStaysUsabl
   EXPECT_EQ(a, b);
 }
 
+TEST(CvodeIntegrator, ExceptionFromSinkPropagatesAndIntegratorStaysUsable) {
+  // The sink runs between CVode calls (no C frame on the stack), so its exception can pass.
+  const LureModel model = smib();
+  CvodeIntegrator integrator(model, CvodeOptions{});
+  const auto w = square_wave(40, 4);
+  EXPECT_THROW(integrator.run(0.01, 40, 1.0, w, 4,
+                              [](long k, std::span<const double>) -> bool {
+                                if (k == 9) throw std::runtime_error("monitor failed");
+                                return true;
+                              }),
+               std::runtime_error);
+  std::vector<double> a, b;
+  integrator.run(0.01, 40, 1.0, w, 4, [&](long, std::span<const double> x) {
+    a.push_back(x[0]);
+    return true;
+  });
+  CvodeIntegrator fresh(model, CvodeOptions{});
+  fresh.run(0.01, 40, 1.0, w, 4, [&](long, std::span<const double> x) {
+    b.push_back(x[0]);
+    return true;
+  });
+  EXPECT_EQ(a.size(), 41u);
+  EXPECT_EQ(a, b);
+}
+
 TEST(CvodeIntegrator, FailureInOneRunDoesNotAffectTheNext) {
   CvodeOptions options;
   options.max_num_steps = 5;
