@@ -28,6 +28,78 @@ struct View {
   double u = 0;
 };
 
+// Lane kernels: contiguous loops the compiler vectorises; cloned for AVX2 with a run-time
+// dispatch (the default clone runs anywhere). No FMA (the target has -ffp-contract=off), so every
+// clone rounds exactly like the offline evaluator.
+__attribute__((target_clones("avx2", "default"))) void k_affine(double* __restrict o,
+                                                               const double* __restrict x,
+                                                               double c, double w, int n) {
+  for (int l = 0; l < n; ++l) o[l] = c + w * x[l];
+}
+__attribute__((target_clones("avx2", "default"))) void k_affine_add(double* __restrict o,
+                                                                   const double* __restrict x,
+                                                                   double w, int n) {
+  for (int l = 0; l < n; ++l) o[l] = o[l] + w * x[l];
+}
+// The same, last term of the predicate: a NaN (e.g. a diverged simulation, or inf − inf) counts
+// as −∞, a violation.
+__attribute__((target_clones("avx2", "default"))) void k_affine_nan(double* __restrict o,
+                                                                   const double* __restrict x,
+                                                                   double c, double w, int n) {
+  for (int l = 0; l < n; ++l) {
+    const double r = c + w * x[l];
+    o[l] = r != r ? -kInf : r;
+  }
+}
+__attribute__((target_clones("avx2", "default"))) void k_affine_add_nan(double* __restrict o,
+                                                                       const double* __restrict x,
+                                                                       double w, int n) {
+  for (int l = 0; l < n; ++l) {
+    const double r = o[l] + w * x[l];
+    o[l] = r != r ? -kInf : r;
+  }
+}
+__attribute__((target_clones("avx2", "default"))) void k_min2(double* __restrict o,
+                                                             const double* __restrict a,
+                                                             const double* __restrict b, int n) {
+  for (int l = 0; l < n; ++l) o[l] = b[l] < a[l] ? b[l] : a[l];
+}
+__attribute__((target_clones("avx2", "default"))) void k_max2(double* __restrict o,
+                                                             const double* __restrict a,
+                                                             const double* __restrict b, int n) {
+  for (int l = 0; l < n; ++l) o[l] = b[l] > a[l] ? b[l] : a[l];
+}
+__attribute__((target_clones("avx2", "default"))) void k_min(double* __restrict o,
+                                                            const double* __restrict a, int n) {
+  for (int l = 0; l < n; ++l) o[l] = a[l] < o[l] ? a[l] : o[l];
+}
+__attribute__((target_clones("avx2", "default"))) void k_max(double* __restrict o,
+                                                            const double* __restrict a, int n) {
+  for (int l = 0; l < n; ++l) o[l] = a[l] > o[l] ? a[l] : o[l];
+}
+// Running min (is_min) or max with the origin of the extreme; strict comparison: the earliest
+// origin wins ties. `vo == nullptr`: every value has origin `org`.
+__attribute__((target_clones("avx2", "default"))) void k_fold_min(double* __restrict acc,
+                                                                 long* __restrict ao,
+                                                                 const double* __restrict v,
+                                                                 long org, int n) {
+  for (int l = 0; l < n; ++l) {
+    const bool m = v[l] < acc[l];
+    acc[l] = m ? v[l] : acc[l];
+    ao[l] = m ? org : ao[l];
+  }
+}
+__attribute__((target_clones("avx2", "default"))) void k_fold_max(double* __restrict acc,
+                                                                 long* __restrict ao,
+                                                                 const double* __restrict v,
+                                                                 long org, int n) {
+  for (int l = 0; l < n; ++l) {
+    const bool m = v[l] > acc[l];
+    acc[l] = m ? v[l] : acc[l];
+    ao[l] = m ? org : ao[l];
+  }
+}
+
 }  // namespace
 
 struct BatchMonitor::Impl {
@@ -434,17 +506,14 @@ struct BatchMonitor::Impl {
           continue;
         }
         // r = c + w0·x0 + w1·x1 + …, in this order (as the offline evaluator).
-        {
-          const double* __restrict x = data + (static_cast<long>(L.sig[0]) * G + g) * stride;
-          const double w = L.w[0];
-          for (int l = 0; l < active; ++l) o[l] = c + w * x[l];
+        auto x = [&](std::size_t t) { return data + (static_cast<long>(L.sig[t]) * G + g) * stride; };
+        if (terms == 1) {
+          k_affine_nan(o, x(0), c, L.w[0], active);
+        } else {
+          k_affine(o, x(0), c, L.w[0], active);
+          for (std::size_t t = 1; t + 1 < terms; ++t) k_affine_add(o, x(t), L.w[t], active);
+          k_affine_add_nan(o, x(terms - 1), L.w[terms - 1], active);
         }
-        for (std::size_t t = 1; t < terms; ++t) {
-          const double* __restrict x = data + (static_cast<long>(L.sig[t]) * G + g) * stride;
-          const double w = L.w[t];
-          for (int l = 0; l < active; ++l) o[l] = o[l] + w * x[l];
-        }
-        for (int l = 0; l < active; ++l) o[l] = o[l] != o[l] ? -kInf : o[l];  // NaN: a violation
       }
       return;
     }
@@ -452,15 +521,20 @@ struct BatchMonitor::Impl {
     const bool is_min = n.op == Op::kAnd;
     for (int g = 0; g < G; ++g) {
       const std::size_t c0 = static_cast<std::size_t>(g) * lanes;
-      double* __restrict o = s.out.data() + c0;
-      const double* __restrict a = st[static_cast<std::size_t>(n.kids[0].node)].out.data() + c0;
-      for (int l = 0; l < active; ++l) o[l] = a[l];
-      for (std::size_t k = 1; k < n.kids.size(); ++k) {
-        const double* __restrict b = st[static_cast<std::size_t>(n.kids[k].node)].out.data() + c0;
+      double* o = s.out.data() + c0;
+      const double* a = st[static_cast<std::size_t>(n.kids[0].node)].out.data() + c0;
+      const double* b1 = st[static_cast<std::size_t>(n.kids[1].node)].out.data() + c0;
+      if (is_min) {
+        k_min2(o, a, b1, active);
+      } else {
+        k_max2(o, a, b1, active);
+      }
+      for (std::size_t k = 2; k < n.kids.size(); ++k) {
+        const double* b = st[static_cast<std::size_t>(n.kids[k].node)].out.data() + c0;
         if (is_min) {
-          for (int l = 0; l < active; ++l) o[l] = b[l] < o[l] ? b[l] : o[l];
+          k_min(o, b, active);
         } else {
-          for (int l = 0; l < active; ++l) o[l] = b[l] > o[l] ? b[l] : o[l];
+          k_max(o, b, active);
         }
       }
     }
@@ -484,19 +558,10 @@ struct BatchMonitor::Impl {
           long* __restrict ao = s.acc_o.data() + c0;
           const double* __restrict v = ko.v + c0;
           if (ko.o == nullptr) {
-            const long org = ko.o_scalar;
             if (is_min) {
-              for (int l = 0; l < active; ++l) {
-                const bool m = v[l] < acc[l];
-                acc[l] = m ? v[l] : acc[l];
-                ao[l] = m ? org : ao[l];
-              }
+              k_fold_min(acc, ao, v, ko.o_scalar, active);
             } else {
-              for (int l = 0; l < active; ++l) {
-                const bool m = v[l] > acc[l];
-                acc[l] = m ? v[l] : acc[l];
-                ao[l] = m ? org : ao[l];
-              }
+              k_fold_max(acc, ao, v, ko.o_scalar, active);
             }
           } else {
             const long* __restrict vo = ko.o + c0;
@@ -545,17 +610,29 @@ struct BatchMonitor::Impl {
         }
         return;
       }
-      default: bool_bounds(i, active); return;
+      default: bool_bounds(i, active, k == s.change_begin); return;
     }
   }
 
-  // Interval of a single-time and/or from its kids' intervals.
-  void bool_bounds(int i, int active) {
+  // Did kid k of single-time and/or i change at the current push?
+  bool kid_changed(int i, std::size_t k) const {
+    const NodeState& s = st[static_cast<std::size_t>(i)];
+    if (s.kid_slot[k] >= 0) return slots[static_cast<std::size_t>(s.kid_slot[k])].write_push == now;
+    const NodeState& ks = st[static_cast<std::size_t>(node(i).kids[k].node)];
+    return now >= ks.change_begin && now <= ks.change_end;
+  }
+
+  // Interval of a single-time and/or from its kids' intervals. The side that moves the same way
+  // as the connective (and: U, which only decreases; or: L, which only increases — more data only
+  // tightens a monotone evaluation) is folded incrementally with the kids that changed, unless
+  // `full`; the other side is recomputed (it is usually dominated by an unfinished kid: uniform).
+  void bool_bounds(int i, int active, bool full = true) {
     const Node& n = node(i);
     NodeState& s = st[static_cast<std::size_t>(i)];
     const bool is_min = n.op == Op::kAnd;
     for (int side = 0; side < 2; ++side) {
       const bool upper = side == 1;
+      if (!full && upper == is_min && incremental_side(i, active, upper)) continue;
       double uni = is_min ? kInf : -kInf;  // combination of the uniform kids
       const double* arrs[64];
       std::size_t na = 0;
@@ -582,16 +659,17 @@ struct BatchMonitor::Impl {
       out_uni = false;
       for (int g = 0; g < G; ++g) {
         const std::size_t c0 = static_cast<std::size_t>(g) * lanes;
-        double* __restrict o = out.data() + c0;
-        for (int l = 0; l < active; ++l) o[l] = uni;
-        for (std::size_t a = 0; a < na; ++a) {
-          const double* __restrict x = arrs[a] + c0;
+        double* o = out.data() + c0;
+        std::copy_n(arrs[0] + c0, active, o);
+        for (std::size_t a = 1; a < na; ++a) {
           if (is_min) {
-            for (int l = 0; l < active; ++l) o[l] = x[l] < o[l] ? x[l] : o[l];
+            k_min(o, arrs[a] + c0, active);
           } else {
-            for (int l = 0; l < active; ++l) o[l] = x[l] > o[l] ? x[l] : o[l];
+            k_max(o, arrs[a] + c0, active);
           }
         }
+        if (uni != (is_min ? kInf : -kInf))  // a finite uniform kid (not produced today)
+          for (int l = 0; l < active; ++l) o[l] = is_min ? std::min(o[l], uni) : std::max(o[l], uni);
       }
       if (overflow) {  // more than 64 array kids: fold the rest one by one (rare)
         for (std::size_t k = 0; k < n.kids.size(); ++k) {
@@ -602,6 +680,45 @@ struct BatchMonitor::Impl {
         }
       }
     }
+  }
+
+  // Folds the kids that changed into the side of single-time and/or i that moves with the
+  // connective. Returns false when a full recomputation is needed instead.
+  bool incremental_side(int i, int active, bool upper) {
+    const Node& n = node(i);
+    NodeState& s = st[static_cast<std::size_t>(i)];
+    const bool is_min = n.op == Op::kAnd;
+    std::vector<double>& out = upper ? s.U : s.L;
+    bool& out_uni = upper ? s.U_uni : s.L_uni;
+    double& out_u = upper ? s.U_u : s.L_u;
+    const double dominating = is_min ? -kInf : kInf;
+    if (out_uni && out_u == dominating) return true;  // stays dominated
+    if (out_uni && out_u != -dominating) return false;
+    for (std::size_t k = 0; k < n.kids.size(); ++k) {
+      if (!kid_changed(i, k)) continue;
+      const View v = kid_view(i, k, upper);
+      if (v.v == nullptr) {
+        if (v.u == dominating) {
+          out_uni = true;
+          out_u = dominating;
+          return true;
+        }
+        if (v.u != -dominating) return false;  // a finite uniform: recompute
+        continue;                               // the identity: no change
+      }
+      for (int g = 0; g < G; ++g) {
+        const std::size_t c0 = static_cast<std::size_t>(g) * lanes;
+        if (out_uni) {
+          std::copy_n(v.v + c0, active, out.data() + c0);
+        } else if (is_min) {
+          k_min(out.data() + c0, v.v + c0, active);
+        } else {
+          k_max(out.data() + c0, v.v + c0, active);
+        }
+      }
+      out_uni = false;
+    }
+    return true;
   }
 
   // ---------------- range nodes ----------------
@@ -821,16 +938,13 @@ struct BatchMonitor::Impl {
   void lane_bounds(std::vector<double>& lower, std::vector<double>& upper, int active) {
     for (int side = 0; side < 2; ++side) {
       const View v = probe_view(0, side == 1);
-      double* __restrict o = side == 1 ? upper.data() : lower.data();
+      double* o = side == 1 ? upper.data() : lower.data();
       if (!v.v) {
         for (int l = 0; l < active; ++l) o[l] = v.u;
         continue;
       }
-      for (int l = 0; l < active; ++l) o[l] = v.v[l];
-      for (int g = 1; g < G; ++g) {
-        const double* __restrict x = v.v + static_cast<std::size_t>(g) * lanes;
-        for (int l = 0; l < active; ++l) o[l] = x[l] < o[l] ? x[l] : o[l];
-      }
+      std::copy_n(v.v, active, o);
+      for (int g = 1; g < G; ++g) k_min(o, v.v + static_cast<std::size_t>(g) * lanes, active);
     }
     root_dirty = false;
   }
