@@ -21,6 +21,11 @@ foreach(folder stl sim engine apps)
       endif()
       gtest_discover_tests(${_name} PROPERTIES LABELS ${kind} ENVIRONMENT "${NADIR_TEST_ENV}"
                            DISCOVERY_TIMEOUT 60)
+      # CMake 3.25's gtest_discover_tests splits a list-valued PROPERTIES entry, so only the first
+      # variable above survives; set the whole ENVIRONMENT from a ctest-time include instead.
+      file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/${_name}_env.cmake CONTENT
+           "if(${_name}_TESTS)\n  set_tests_properties(\${${_name}_TESTS} PROPERTIES ENVIRONMENT [==[${NADIR_TEST_ENV}]==])\nendif()\n")
+      set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${_name}_env.cmake)
     endif()
   endforeach()
 endforeach()
