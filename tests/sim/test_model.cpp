@@ -400,6 +400,8 @@ TEST(SharedCases, Case9To118ImportBuildAndHaveAnEquilibrium) {
     EXPECT_FALSE(c.warnings.empty());  // no sidecar: the defaults are warned about
     const EulerStability s = euler_stability(b.model, 1e-4);
     EXPECT_LT(s.continuous_abscissa, 0.0);  // the linearisation is asymptotically stable
+    EXPECT_TRUE(s.structural_zero_excluded);
+    EXPECT_LT(s.excluded_eigenvalue_abs, 1e-8);
   }
 }
 
