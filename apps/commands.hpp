@@ -23,5 +23,6 @@ Runner add_case_command(CLI::App& parent);
 Runner add_simulate_command(CLI::App& parent);
 Runner add_bisect_command(CLI::App& parent);
 Runner add_risk_command(CLI::App& parent);
+Runner add_stl_command(CLI::App& parent);
 
 }  // namespace nadir::app

@@ -2,6 +2,7 @@
 // windows clipped at the last sample (RTAMT's discrete-time convention). O(n) per node:
 // van Herk / Gil-Werman for always/eventually, a block decomposition for the until/release cores.
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -23,27 +24,32 @@ struct MaxOp {
   static constexpr double identity = -kInf;
 };
 
-// y[t] = op over z[t .. t+w−1] for t in [0, T); z has T+w−1 entries. Van Herk / Gil-Werman:
-// blocks of w; prefix (g) and suffix (h) scans within blocks; y[t] = op(h[t], g[t+w−1]).
-template <class OpT>
-void sliding(const std::vector<double>& z, long w, long T, std::vector<double>& y,
-             std::vector<double>& g, std::vector<double>& h) {
-  y.resize(static_cast<std::size_t>(T));
+// y[t] = op over z(t) … z(t+w−1) for t in [0, T), z an accessor (no shifted copy of the child).
+// Van Herk / Gil-Werman: blocks of w; suffix scans within blocks (h, stored for t < T) and prefix
+// scans (g, running, never stored): y[t] = op(h[t], g[t+w−1]). Three reads of z per output.
+template <class OpT, class Z>
+void sliding(Z z, long w, long T, double* y, std::vector<double>& h) {
   if (w == 1) {
-    std::copy(z.begin(), z.begin() + T, y.begin());
+    for (long t = 0; t < T; ++t) y[t] = z(t);
     return;
   }
-  const long n = T + w - 1;
-  g.resize(static_cast<std::size_t>(n));
-  h.resize(static_cast<std::size_t>(n));
-  for (long s = 0; s < n; s += w) {
-    const long e = std::min(s + w, n);
-    g[s] = z[s];
-    for (long i = s + 1; i < e; ++i) g[i] = OpT::pick(g[i - 1], z[i]);
-    h[e - 1] = z[e - 1];
-    for (long i = e - 2; i >= s; --i) h[i] = OpT::pick(h[i + 1], z[i]);
+  h.resize(static_cast<std::size_t>(T));
+  for (long s = 0; s < T; s += w) {
+    const long e = s + w - 1;  // block end (may be ≥ T: z covers T+w−1 entries)
+    double acc = z(e);
+    if (e < T) h[e] = acc;
+    for (long i = e - 1; i >= s; --i) {
+      acc = OpT::pick(acc, z(i));
+      if (i < T) h[i] = acc;
+    }
   }
-  for (long t = 0; t < T; ++t) y[t] = OpT::pick(h[t], g[t + w - 1]);
+  double g = OpT::identity;
+  for (long i = 0; i < w - 1; ++i) g = OpT::pick(g, z(i));  // prefix of block 0 up to w−2
+  for (long t = 0; t < T; ++t) {
+    const long j = t + w - 1;
+    g = j % w == 0 ? z(j) : OpT::pick(g, z(j));
+    y[t] = OpT::pick(h[t], g);
+  }
 }
 
 class Offline {
@@ -65,14 +71,30 @@ class Offline {
       compute(static_cast<int>(i));
       for (const auto& e : d_.nodes[i].kids) {
         const auto k = static_cast<std::size_t>(e.node);
-        if (--left_[k] == 0 && !keep_[k]) std::vector<double>().swap(vals_[k]);
+        if (--left_[k] == 0 && !keep_[k]) pool_.push_back(std::move(vals_[k]));
       }
     }
   }
 
   const std::vector<double>& values(int node) const { return vals_[static_cast<std::size_t>(node)]; }
+  std::vector<double>&& release(int node) { return std::move(vals_[static_cast<std::size_t>(node)]); }
 
  private:
+  // Arrays of finished nodes are recycled: fresh memory costs page faults (first touch), which
+  // dominate the run time of long signals otherwise.
+  void take(std::vector<double>& y, long T) {
+    std::size_t best = pool_.size();
+    for (std::size_t i = 0; i < pool_.size(); ++i)
+      if (pool_[i].capacity() >= static_cast<std::size_t>(T) &&
+          (best == pool_.size() || pool_[i].capacity() < pool_[best].capacity()))
+        best = i;
+    if (best < pool_.size()) {
+      y = std::move(pool_[best]);
+      pool_.erase(pool_.begin() + static_cast<long>(best));
+    }
+    y.resize(static_cast<std::size_t>(T));
+  }
+
   // Last time computed for a node: every sample when all values are asked, else the node's needed
   // range (clipped at the signal end).
   long last(const Node& nd) const { return all_ ? n_ - 1 : std::min(nd.hi, n_ - 1); }
@@ -82,12 +104,12 @@ class Offline {
     std::vector<double>& y = vals_[static_cast<std::size_t>(id)];
     const long E = last(nd);
     const long T = E + 1;
+    take(y, T);
     const int ns = static_cast<int>(d_.signal_names.size());
     switch (nd.op) {
-      case Op::kConst: y.assign(static_cast<std::size_t>(T), nd.value); break;
+      case Op::kConst: std::fill(y.begin(), y.end(), nd.value); break;
       case Op::kPred: {
         const Linear& L = d_.preds[static_cast<std::size_t>(nd.pred)];
-        y.resize(static_cast<std::size_t>(T));
         const std::size_t terms = L.sig.size();
         for (long t = 0; t < T; ++t) {
           const double* row = x_.data() + t * ns;
@@ -100,7 +122,7 @@ class Offline {
       case Op::kAnd:
       case Op::kOr: {
         const auto& k0 = values(nd.kids[0].node);
-        y.assign(k0.begin(), k0.begin() + T);
+        std::copy_n(k0.begin(), T, y.begin());
         for (std::size_t k = 1; k < nd.kids.size(); ++k) {
           const auto& v = values(nd.kids[k].node);
           if (nd.op == Op::kAnd) {
@@ -114,19 +136,13 @@ class Offline {
       case Op::kAlways:
       case Op::kEventually: {
         const bool is_min = nd.op == Op::kAlways;
-        const auto& v = values(nd.kids[0].node);
-        const long w = nd.b - nd.a + 1;
-        // z[j] = child at time j + a, the identity past the last sample (clipping).
-        z_.resize(static_cast<std::size_t>(T + w - 1));
-        const double id_val = is_min ? kInf : -kInf;
-        for (long j = 0; j < T + w - 1; ++j) {
-          const long src = j + nd.a;
-          z_[j] = src <= n_ - 1 ? v[static_cast<std::size_t>(src)] : id_val;
-        }
+        const double* v = values(nd.kids[0].node).data();
+        const long w = nd.b - nd.a + 1, a = nd.a, last = n_ - 1;
+        // z(j) = child at time j + a, the operator's identity past the last sample (clipping).
         if (is_min) {
-          sliding<MinOp>(z_, w, T, y, g_, h_);
+          sliding<MinOp>([=](long j) { return j + a <= last ? v[j + a] : kInf; }, w, T, y.data(), h_);
         } else {
-          sliding<MaxOp>(z_, w, T, y, g_, h_);
+          sliding<MaxOp>([=](long j) { return j + a <= last ? v[j + a] : -kInf; }, w, T, y.data(), h_);
         }
         break;
       }
@@ -151,7 +167,6 @@ class Offline {
     const long c = nd.b, L = c + 1;
     auto PSI = [&](long u) { return u <= n_ - 1 ? psi[static_cast<std::size_t>(u)] : Outer::identity; };
     auto PHI = [&](long u) { return u <= n_ - 1 ? phi[static_cast<std::size_t>(u)] : Inner::identity; };
-    y.resize(static_cast<std::size_t>(T));
     A_.resize(static_cast<std::size_t>(L));
     S_.resize(static_cast<std::size_t>(L));
     for (long m0 = 0; m0 < T; m0 += L) {
@@ -186,8 +201,15 @@ class Offline {
   std::vector<std::vector<double>> vals_;
   std::vector<int> left_;
   std::vector<bool> keep_;
-  std::vector<double> z_, g_, h_, A_, S_;
+  std::vector<std::vector<double>> pool_;
+  std::vector<double> h_, A_, S_;
 };
+
+std::string seconds(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
 
 }  // namespace
 
@@ -208,18 +230,18 @@ OfflineResult evaluate(const Program& program, std::span<const double> samples, 
   if (d.options.end == EndMode::kStrict && num_samples < H + 1)
     throw InputError("the signal has " + std::to_string(num_samples) + " samples but the spec needs " +
                      std::to_string(H + 1) + " (horizon " + std::to_string(H) + " samples = " +
-                     std::to_string(static_cast<double>(H) * d.options.dt) +
+                     seconds(static_cast<double>(H) * d.options.dt) +
                      " s): give a longer signal, or clip the windows with end = truncate");
   Offline off(d, samples, num_samples, all_samples);
   off.run();
   OfflineResult out;
-  const auto& root = off.values(d.root);
-  out.rho0 = root[0];
+  out.rho0 = off.values(d.root)[0];
+  for (int r : d.named_roots) out.subformula_rho0.push_back(off.values(r)[0]);
   if (all_samples) {
     const long count = d.options.end == EndMode::kStrict ? num_samples - H : num_samples;
-    out.rho.assign(root.begin(), root.begin() + count);
+    out.rho = off.release(d.root);  // the root's array is not needed any more: no copy
+    out.rho.resize(static_cast<std::size_t>(count));
   }
-  for (int r : d.named_roots) out.subformula_rho0.push_back(off.values(r)[0]);
   return out;
 }
 
