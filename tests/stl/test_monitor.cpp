@@ -1,0 +1,227 @@
+// Behaviours of the incremental monitor the simulator relies on: early verdicts (a nadir
+// violation at 3 s decides an 1800 s run), which requirement / generator / sample binds, NaN as a
+// violation, no allocation in push(), strict/truncate ends, lane moves.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <stdexcept>
+#include <vector>
+
+#include "nadir/stl/error.hpp"
+#include "nadir/stl/monitor.hpp"
+#include "nadir/stl/program.hpp"
+#include "nadir/stl/spec.hpp"
+
+// Counting global allocator (for this test binary): push() must not allocate.
+namespace {
+std::atomic<long> g_allocations{0};
+}
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace nadir::stl {
+namespace {
+
+const std::vector<std::string> kSignals = {"f", "rocof", "zmax"};
+constexpr double kDt = 0.1;
+
+Program uk(EndMode end = EndMode::kStrict) {
+  CompileOptions o;
+  o.dt = kDt;
+  o.end = end;
+  return Program::compile(load_spec("uk"), kSignals, o);
+}
+
+// Writes one step of a G-instance, B-lane block: f per (g, l), rocof 0, zmax 0.1.
+struct Block {
+  int G, B;
+  std::vector<double> data;
+  Block(int g, int b) : G(g), B(b), data(static_cast<std::size_t>(3 * g * b)) {}
+  void set(int g, int l, double f, double rocof = 0.0, double zmax = 0.1) {
+    data[static_cast<std::size_t>((0 * G + g) * B + l)] = f;
+    data[static_cast<std::size_t>((1 * G + g) * B + l)] = rocof;
+    data[static_cast<std::size_t>((2 * G + g) * B + l)] = zmax;
+  }
+};
+
+TEST(Monitor, NadirViolationAtThreeSecondsDecidesTheRunImmediately) {
+  const Program p = uk();
+  const int G = 3, B = 4;
+  BatchMonitor mon(p, G, B);
+  mon.reset(B);
+  Block blk(G, B);
+  for (long k = 0; k <= 40; ++k) {
+    for (int g = 0; g < G; ++g)
+      for (int l = 0; l < B; ++l) blk.set(g, l, 50.0);
+    if (k == 30) blk.set(1, 2, 49.0);  // lane 2, generator 1: 49.0 Hz at 3 s
+    mon.push(blk.data.data(), B, B);
+    if (k < 30) EXPECT_FALSE(mon.decided(2, 0.0)) << k;
+  }
+  EXPECT_TRUE(mon.decided(2, 0.0));
+  EXPECT_LT(mon.upper(2), 0.0);
+  EXPECT_NEAR(mon.upper(2), 49.0 - 49.2, 1e-12);
+  const Decision d = mon.decision(2);
+  EXPECT_EQ(p.subformula_names()[static_cast<std::size_t>(d.subformula)], "nadir");
+  EXPECT_EQ(d.instance, 1);
+  EXPECT_EQ(d.sample, 30);
+  EXPECT_EQ(d.rho, mon.upper(2));
+  // The other lanes meet everything so far: undecided (their lower bound is −∞ until the end).
+  for (int l : {0, 1, 3}) {
+    EXPECT_FALSE(mon.decided(l, 0.0));
+    EXPECT_EQ(mon.lower(l), -std::numeric_limits<double>::infinity());
+    EXPECT_GT(mon.upper(l), 0.0);
+  }
+  // Sub-formula values before the end are upper bounds: nadir is already known to fail.
+  const auto sub = mon.subformula_values(2);
+  EXPECT_NEAR(sub[1], 49.0 - 49.2, 1e-12);
+}
+
+TEST(Monitor, SatisfactionIsCertainOnlyOnceTheLastWindowCloses) {
+  const Program p = uk();
+  BatchMonitor mon(p, 1, 1);
+  mon.reset(1);
+  Block blk(1, 1);
+  blk.set(0, 0, 50.0);
+  for (long k = 0; k < p.horizon(); ++k) {
+    mon.push(blk.data.data(), 1, 1);
+    ASSERT_FALSE(mon.decided(0, 0.0)) << k;
+  }
+  mon.push(blk.data.data(), 1, 1);  // sample 18000 = 1800 s closes recovery and angle
+  EXPECT_TRUE(mon.decided(0, 0.0));
+  EXPECT_EQ(mon.lower(0), mon.upper(0));
+  EXPECT_EQ(mon.lower(0), (50.0 + 0.2) - 50.0);
+  mon.finish(1);
+  EXPECT_EQ(mon.lower(0), (50.0 + 0.2) - 50.0);
+  // Binding: the first requirement with the tightest margin (nadir, its first sample).
+  const Decision d = mon.decision(0);
+  EXPECT_EQ(p.subformula_names()[static_cast<std::size_t>(d.subformula)], "nadir");
+  EXPECT_EQ(d.sample, 0);
+}
+
+TEST(Monitor, EarlySatisfactionOfAnEventuallyReportsTheWitnessSample) {
+  const Program p = Program::compile(parse_formula("eventually[0,100] x >= 1"),
+                                     std::vector<std::string>{"x"}, CompileOptions{});
+  BatchMonitor mon(p, 1, 1);
+  mon.reset(1);
+  for (double v : {0.0, 0.5, 0.0, 1.5}) mon.push(&v, 1, 1);
+  EXPECT_TRUE(mon.decided(0, 0.0));
+  EXPECT_EQ(mon.lower(0), 0.5);
+  EXPECT_EQ(mon.upper(0), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(mon.decision(0).sample, 3);
+}
+
+TEST(Monitor, NanIsAViolation) {
+  const Program p = uk();
+  BatchMonitor mon(p, 1, 2);
+  mon.reset(2);
+  Block blk(1, 2);
+  blk.set(0, 0, 50.0);
+  blk.set(0, 1, std::nan(""));
+  mon.push(blk.data.data(), 2, 2);
+  EXPECT_EQ(mon.upper(1), -std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(mon.decided(1, 0.0));
+  EXPECT_FALSE(mon.decided(0, 0.0));
+}
+
+TEST(Monitor, PushDoesNotAllocate) {
+  for (const char* name : {"uk", "uk-paper"}) {
+    CompileOptions o;
+    o.dt = kDt;
+    const Program p = Program::compile(load_spec(name), kSignals, o);
+    BatchMonitor mon(p, 3, 8);
+    mon.reset(8);
+    Block blk(3, 8);
+    for (int g = 0; g < 3; ++g)
+      for (int l = 0; l < 8; ++l) blk.set(g, l, 50.0 - 0.01 * l);
+    const long before = g_allocations.load();
+    for (long k = 0; k <= p.horizon(); ++k) mon.push(blk.data.data(), 8, 8);
+    EXPECT_EQ(g_allocations.load(), before) << name;
+    bool ok = true;
+    for (int l = 0; l < 8; ++l) ok = ok && mon.lower(l) == mon.upper(l);
+    EXPECT_TRUE(ok) << name;
+  }
+  // The general path too: nested windows, until, delays.
+  const Program q = Program::compile(
+      parse_formula("(x > 0 until[2,40] always[0,30] y > 0) or eventually[5,50] (x > 1 and G[0,9] y < 1)"),
+      std::vector<std::string>{"x", "y"}, CompileOptions{});
+  BatchMonitor mon(q, 2, 3);
+  mon.reset(3);
+  std::vector<double> data(12);
+  const long before = g_allocations.load();
+  for (long k = 0; k < 200; ++k) {
+    for (std::size_t i = 0; i < data.size(); ++i) data[i] = std::sin(0.1 * static_cast<double>(k + i));
+    mon.push(data.data(), 3, 3);
+  }
+  EXPECT_EQ(g_allocations.load(), before);
+}
+
+TEST(Monitor, StrictFinishRefusesAShortSignalTruncateClips) {
+  Block blk(1, 1);
+  blk.set(0, 0, 50.0);
+  {
+    BatchMonitor mon(uk(), 1, 1);
+    for (int k = 0; k < 100; ++k) mon.push(blk.data.data(), 1, 1);
+    EXPECT_THROW(mon.finish(1), InputError);
+  }
+  {
+    BatchMonitor mon(uk(EndMode::kTruncate), 1, 1);
+    for (int k = 0; k < 100; ++k) mon.push(blk.data.data(), 1, 1);  // 10 s
+    mon.finish(1);
+    // steady's window [30 s, 60 s] is empty: +∞; recovery too; the rest see 10 s of 50 Hz.
+    const auto sub = mon.subformula_values(0);
+    EXPECT_EQ(sub[2], std::numeric_limits<double>::infinity());
+    EXPECT_EQ(sub[3], std::numeric_limits<double>::infinity());
+    EXPECT_EQ(mon.lower(0), (50.0 + 0.2) - 50.0);
+    EXPECT_THROW(mon.push(blk.data.data(), 1, 1), std::logic_error);
+    mon.reset(1);  // usable again
+    mon.push(blk.data.data(), 1, 1);
+    EXPECT_EQ(mon.samples_pushed(), 1);
+  }
+  BatchMonitor empty(uk(EndMode::kTruncate), 1, 1);
+  EXPECT_THROW(empty.finish(1), InputError);
+}
+
+TEST(Monitor, MinimumOverInstancesAndMovedLanes) {
+  const Program p = Program::compile(parse_formula("always[0,3] x >= 0"), std::vector<std::string>{"x"},
+                                     CompileOptions{});
+  BatchMonitor mon(p, 2, 3);
+  mon.reset(3);
+  // data[(s*G + g)*B + l]; lane l, instance g: value 1 + l + 0.5 g, lane 1 instance 1 dips to −2.
+  std::vector<double> d(6);
+  for (long k = 0; k < 4; ++k) {
+    for (int g = 0; g < 2; ++g)
+      for (int l = 0; l < 3; ++l) d[static_cast<std::size_t>(g * 3 + l)] = 1.0 + l + 0.5 * g;
+    if (k == 2) d[1 * 3 + 1] = -2.0;
+    mon.push(d.data(), 3, 3);
+    if (k == 2) mon.move_lane(1, 0);  // lane 0 now continues lane 1's run
+  }
+  mon.finish(3);
+  EXPECT_EQ(mon.lower(0), -2.0);
+  EXPECT_EQ(mon.decision(0).instance, 1);
+  EXPECT_EQ(mon.decision(0).sample, 2);
+  EXPECT_EQ(mon.lower(1), -2.0);
+  EXPECT_EQ(mon.lower(2), 3.0);
+  EXPECT_EQ(mon.decision(2).instance, 0);
+}
+
+TEST(Monitor, StateIsBoundedByTheWindowsNotTheSignal) {
+  // A range node keeps one deque per column sized by its window, whatever the signal length.
+  const Program p = Program::compile(parse_formula("eventually[0,1000] always[0,1000] x > 0"),
+                                     std::vector<std::string>{"x"}, CompileOptions{});
+  BatchMonitor mon(p, 1, 4);
+  const std::size_t bytes = mon.state_bytes();
+  EXPECT_GT(bytes, 4u * 1001u * 24u);
+  EXPECT_LT(bytes, 4u * 1001u * 24u * 2u);
+  EXPECT_THROW(BatchMonitor(p, 0, 4), InputError);
+}
+
+}  // namespace
+}  // namespace nadir::stl
