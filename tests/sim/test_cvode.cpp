@@ -61,7 +61,8 @@ TEST(CvodeOptions, ValidateNamesFieldValueAndRule) {
   // The constructor validates too.
   o = CvodeOptions{};
   o.atol = -1.0;
-  EXPECT_THROW(CvodeIntegrator(smib(), o), InputError);
+  const LureModel model = smib();
+  EXPECT_THROW(CvodeIntegrator(model, o), InputError);
 }
 
 TEST(CvodeOptions, LinearSolverNamesRoundTrip) {
@@ -125,7 +126,8 @@ TEST(CvodeIntegrator, CallsSinkAtEveryGridPointInOrderStartingFromZero) {
 }
 
 TEST(CvodeIntegrator, ZeroStepsDeliversOnlyTheInitialSample) {
-  CvodeIntegrator integrator(smib(), CvodeOptions{});
+  const LureModel model = smib();
+  CvodeIntegrator integrator(model, CvodeOptions{});
   long calls = 0;
   const CvodeResult r = integrator.run(0.01, 0, 1.0, {}, 1, [&](long k, std::span<const double>) {
     EXPECT_EQ(k, 0);
@@ -257,7 +259,8 @@ TEST(CvodeIntegrator, ExceptionFromSinkPropagatesAndIntegratorStaysUsable) {
 TEST(CvodeIntegrator, FailureInOneRunDoesNotAffectTheNext) {
   CvodeOptions options;
   options.max_num_steps = 5;
-  CvodeIntegrator integrator(smib(), options);
+  const LureModel model = smib();
+  CvodeIntegrator integrator(model, options);
   const auto sink = [](long, std::span<const double>) { return true; };
   EXPECT_EQ(integrator.run(1.0, 5, 1.0, std::vector<double>(5, 1.0), 5, sink).status,
             CvodeStatus::kFailed);

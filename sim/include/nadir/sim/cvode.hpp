@@ -86,6 +86,8 @@ class CvodeIntegrator {
   /// The model must outlive the integrator (it is referenced, not copied). Checks the model's
   /// dimensions (A nx×nx, B_v nx×lines, B_u nx×(m+n), C_z lines×nx, φ* lines) and options.
   CvodeIntegrator(const LureModel& model, const CvodeOptions& options);
+  /// A temporary model would dangle: refused at compile time.
+  CvodeIntegrator(LureModel&& model, const CvodeOptions& options) = delete;
   ~CvodeIntegrator();
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
