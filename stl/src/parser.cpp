@@ -114,7 +114,11 @@ std::string describe(const Token& t) {
 
 class Lexer {
  public:
-  Lexer(std::string_view text, std::string_view name) : text_(text), name_(name) {}
+  Lexer(std::string_view text, std::string_view name) : text_(text), name_(name) {
+    line_starts_.push_back(0);
+    for (std::size_t i = 0; i < text_.size(); ++i)
+      if (text_[i] == '\n') line_starts_.push_back(i + 1);
+  }
 
   std::vector<Token> run() {
     std::vector<Token> out;
@@ -135,18 +139,11 @@ class Lexer {
     SourceLoc l;
     l.offset = static_cast<int>(at);
     l.length = std::max(len, 1);
-    // Line/column by counting: inputs are small (spec files), so no line table is needed.
-    int line = 1, col = 1;
-    for (std::size_t i = 0; i < at && i < text_.size(); ++i) {
-      if (text_[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
-    l.line = line;
-    l.column = col;
+    // Line from the table of line starts (binary search), column in bytes from that start.
+    const auto it = std::upper_bound(line_starts_.begin(), line_starts_.end(), at);
+    const std::size_t line = static_cast<std::size_t>(it - line_starts_.begin());  // ≥ 1
+    l.line = static_cast<int>(line);
+    l.column = static_cast<int>(at - line_starts_[line - 1]) + 1;
     return l;
   }
   char peek(std::size_t ahead = 0) const {
@@ -305,6 +302,7 @@ class Lexer {
   std::string_view text_;
   std::string_view name_;
   std::size_t pos_ = 0;
+  std::vector<std::size_t> line_starts_;
 };
 
 // A parsed fragment: either a formula or an arithmetic expression (see the file comment).
