@@ -382,9 +382,9 @@ long hold_steps_from_seconds(double hold_s, double dt) {
   const double k = std::round(ratio);
   if (k < 1.0 || std::fabs(ratio - k) > 1e-9 * ratio) {
     const double lo = std::max(1.0, std::floor(ratio)), hi = std::max(1.0, std::ceil(ratio));
+    const std::string hint = lo == hi ? fmt(lo * dt) + " s" : fmt(lo * dt) + " s or " + fmt(hi * dt) + " s";
     throw InputError("hold = " + fmt(hold_s) + " s is not a whole multiple of dt = " + fmt(dt) +
-                     " s (hold/dt = " + fmt(ratio) + "); hint: use " + fmt(lo * dt) + " s or " +
-                     fmt(hi * dt) + " s");
+                     " s (hold/dt = " + fmt(ratio) + "); hint: use " + hint);
   }
   if (k > 9.0e15) throw InputError("hold = " + fmt(hold_s) + " s is too long for dt = " + fmt(dt));
   return static_cast<long>(k);
