@@ -22,6 +22,9 @@ if(NADIR_SANITIZE)
   add_link_options(-fsanitize=${NADIR_SANITIZE})
 endif()
 add_compile_options(-Wall -Wextra)
+# GCC 12 reports spurious "may be used uninitialized" inside Eigen's AVX-512 packet code
+# (avx512fintrin.h) once -march=native enables it; the warning is off so real ones stay visible.
+add_compile_options(-Wno-maybe-uninitialized)
 # No fused multiply-add contraction: the simulator's vector loops and their scalar epilogues must
 # give the same bits for a scenario whichever lane it lands in (results independent of batch size).
 add_compile_options(-ffp-contract=off)

@@ -35,7 +35,7 @@ struct EulerOptions {
   long steps = 0;            ///< N: steps simulated, samples 0 … N are observed; must be ≥ 1
   int batch_size = 64;       ///< lanes per block (scenarios advanced in lock-step); 1 … 4096
   int check_interval = 8;    ///< samples between checks for decided/diverged lanes; ≥ 1
-  long chunk_steps = 256;    ///< disturbance steps fetched from the scenario source at a time
+  long chunk_steps = 32;     ///< disturbance steps fetched from the scenario source at a time
   bool allow_unstable = false;  ///< simulate although I + ΔtA is not Schur stable
   bool linear_only = false;  ///< v ≡ 0: the linearised model (tests, certificates)
 
