@@ -493,8 +493,6 @@ class Compiler {
     std::vector<std::vector<int>> consumers(nodes.size());
     for (std::size_t i = 0; i < nodes.size(); ++i)
       for (const auto& e : nodes[i].kids) consumers[static_cast<std::size_t>(e.node)].push_back(static_cast<int>(i));
-    std::vector<bool> is_root(nodes.size(), false);
-    for (int r : roots_) is_root[static_cast<std::size_t>(r)] = true;
     for (int i = static_cast<int>(nodes.size()) - 1; i >= 0; --i) {
       Node& nd = nodes[static_cast<std::size_t>(i)];
       if (nd.kind == Kind::kPointwise) continue;
@@ -507,7 +505,6 @@ class Compiler {
              ((pn.op == Op::kAlways || pn.op == Op::kEventually) && pn.a == pn.b));
         single = single && interval_reader;
       }
-      (void)is_root;
       nd.kind = single ? Kind::kSingle : Kind::kRange;
     }
     // Mirrors, alignment delays.

@@ -350,7 +350,7 @@ class Parser {
       } else if (cur().kind == Tok::kIdent && peek(1).kind == Tok::kAssign) {
         const Token nm = advance();
         advance();
-        check_new_name(nm, "sub-formula");
+        check_new_name(nm);
         if (have_spec)
           fail(nm.loc, "named sub-formula after `spec :=`: define sub-formulas before the spec");
         NamedFormula nf;
@@ -399,7 +399,7 @@ class Parser {
     return advance();
   }
 
-  void check_new_name(const Token& nm, const char* what) {
+  void check_new_name(const Token& nm) {
     if (reserved_names().count(nm.text))
       fail(nm.loc, "'" + std::string(nm.text) + "' is reserved (the built-in sample period)");
     if (spec_.find_param(nm.text))
@@ -407,7 +407,6 @@ class Parser {
     for (const auto& n : spec_.named)
       if (n.name == nm.text)
         fail(nm.loc, "'" + std::string(nm.text) + "' is already a named sub-formula");
-    (void)what;
   }
 
   void parse_param() {
@@ -415,7 +414,7 @@ class Parser {
     if (cur().kind != Tok::kIdent)
       fail(cur().loc, "expected a parameter name after 'param', found " + describe(cur()));
     const Token nm = advance();
-    check_new_name(nm, "parameter");
+    check_new_name(nm);
     expect(Tok::kEquals, "expected '=' after the parameter name");
     bool neg = false;
     SourceLoc vloc = cur().loc;
@@ -919,7 +918,7 @@ void recheck_windows(const Spec& spec) {
 // caret, instead of overflowing the stack there. Children always precede parents in the arenas.
 void check_tree_depth(const Spec& spec) {
   constexpr int kMaxTreeDepth = 1000;
-  std::vector<int> ed(spec.exprs.size(), 1), fd(spec.formulas.size(), 1), nd(spec.named.size(), 1);
+  std::vector<int> ed(spec.exprs.size(), 1), fd(spec.formulas.size(), 1);
   for (std::size_t i = 0; i < spec.exprs.size(); ++i) {
     int d = 0;
     std::visit(
@@ -931,11 +930,7 @@ void check_tree_depth(const Spec& spec) {
         spec.exprs[i].node);
     ed[i] = d + 1;
   }
-  std::size_t next_named = 0;
   for (std::size_t i = 0; i < spec.formulas.size(); ++i) {
-    while (next_named < spec.named.size() &&
-           static_cast<std::size_t>(spec.named[next_named].root) < i)
-      ++next_named;
     int d = 0;
     std::visit(
         [&](const auto& n) {

@@ -8,6 +8,7 @@
 // evaluation order, and min/max/negation introduce no rounding.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -55,7 +56,7 @@ long random_length(std::mt19937_64& rng, const Program& p, EndMode end) {
 TEST(Agreement, OfflineEvaluatorEqualsBruteForceAtEverySample) {
   std::mt19937_64 rng(20240601);
   int checked = 0;
-  for (int iter = 0; iter < 6000; ++iter) {
+  for (int iter = 0; checked < 10000 && iter < 20000; ++iter) {
     Case c = make_case(rng, 1 + iter % 4);
     if (c.program.horizon() > 60) continue;  // keep the brute force quick
     const long n = random_length(rng, c.program, c.end);
@@ -75,7 +76,8 @@ TEST(Agreement, OfflineEvaluatorEqualsBruteForceAtEverySample) {
     ASSERT_EQ(evaluate(c.program, x, n, false).rho0, r.rho0);
     ++checked;
   }
-  EXPECT_GE(checked, 5000);
+  std::printf("offline vs brute force: %d random formulas\n", checked);
+  EXPECT_GE(checked, 10000);
 }
 
 // The monitor across several lanes and instances, lanes moved mid-run, checked after every push
@@ -84,7 +86,7 @@ TEST(Agreement, OfflineEvaluatorEqualsBruteForceAtEverySample) {
 TEST(Agreement, MonitorEqualsBruteForceAndItsIntervalAlwaysContainsTheValue) {
   std::mt19937_64 rng(777);
   int checked = 0, early = 0;
-  for (int iter = 0; iter < 6000; ++iter) {
+  for (int iter = 0; checked < 10000 && iter < 20000; ++iter) {
     Case c = make_case(rng, 1 + iter % 4);
     if (c.program.horizon() > 60) continue;
     const long n = random_length(rng, c.program, c.end);
@@ -159,7 +161,8 @@ TEST(Agreement, MonitorEqualsBruteForceAndItsIntervalAlwaysContainsTheValue) {
     }
     ++checked;
   }
-  EXPECT_GE(checked, 5000);
+  std::printf("monitor vs brute force: %d random formulas, %d early-certain lane-steps\n", checked, early);
+  EXPECT_GE(checked, 10000);
   EXPECT_GT(early, 0);  // some verdicts were certain before the end of the signal
 }
 
