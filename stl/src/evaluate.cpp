@@ -137,7 +137,10 @@ class Offline {
       case Op::kEventually: {
         const bool is_min = nd.op == Op::kAlways;
         const double* v = values(nd.kids[0].node).data();
-        const long w = nd.b - nd.a + 1, a = nd.a, last = n_ - 1;
+        const long a = nd.a, last = n_ - 1;
+        // Past the last sample z is the identity, so a window longer than the data left after a
+        // gives the same values as one of exactly that length: O(n) whatever the window.
+        const long w = std::min(nd.b - nd.a + 1, std::max(1L, n_ - a));
         // z(j) = child at time j + a, the operator's identity past the last sample (clipping).
         if (is_min) {
           sliding<MinOp>([=](long j) { return j + a <= last ? v[j + a] : kInf; }, w, T, y.data(), h_);
@@ -164,7 +167,9 @@ class Offline {
   void core(const Node& nd, long T, std::vector<double>& y) {
     const auto& phi = values(nd.kids[0].node);
     const auto& psi = values(nd.kids[1].node);
-    const long c = nd.b, L = c + 1;
+    // Terms with u past the last sample are dropped (ψ = Outer's identity): c beyond n−1 changes
+    // nothing, so cap it (O(n) work and memory whatever the window).
+    const long c = std::min(nd.b, n_ - 1), L = c + 1;
     auto PSI = [&](long u) { return u <= n_ - 1 ? psi[static_cast<std::size_t>(u)] : Outer::identity; };
     auto PHI = [&](long u) { return u <= n_ - 1 ? phi[static_cast<std::size_t>(u)] : Inner::identity; };
     A_.resize(static_cast<std::size_t>(L));

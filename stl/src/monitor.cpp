@@ -161,11 +161,32 @@ struct BatchMonitor::Impl {
   const Node& node(int i) const { return d->nodes[static_cast<std::size_t>(i)]; }
 
   // ---------------- construction ----------------
+  // Bytes the range nodes and delay rings will need (the rest is a few arrays per node).
+  static double planned_bytes(const ProgramData& data, long cols) {
+    double b = 0;
+    for (const auto& n : data.nodes) {
+      if (n.kind == Kind::kRange && (n.op == Op::kAlways || n.op == Op::kEventually))
+        b += static_cast<double>(cols) * (static_cast<double>(n.b - n.a + 1) * 24.0 + 32.0);
+      if (n.kind == Kind::kRange && (n.op == Op::kUntil || n.op == Op::kRelease))
+        b += static_cast<double>(cols) * static_cast<double>(n.b + 1) * 64.0;
+      for (const auto& e : n.kids) b += static_cast<double>(cols) * static_cast<double>(e.delay + 1) * 16.0;
+      b += static_cast<double>(cols) * 64.0;
+    }
+    return b;
+  }
+
   void build(const ProgramData& data, int instances, int nlanes) {
     d = &data;
     G = instances;
     lanes = nlanes;
     cols = static_cast<long>(G) * lanes;
+    constexpr double kLimit = 16.0 * (1ull << 30);
+    const double need = planned_bytes(data, cols);
+    if (need > kLimit)
+      throw InputError("the monitor would need " + std::to_string(static_cast<long>(need / (1 << 20))) +
+                       " MiB of state for " + std::to_string(G) + " instances × " + std::to_string(lanes) +
+                       " lanes (windows needed on a range of times keep one value per sample of the "
+                       "window): use fewer lanes, a coarser dt or shorter nested windows");
     const std::size_t C_ = static_cast<std::size_t>(cols);
     st.resize(d->nodes.size());
     for (std::size_t i = 0; i < d->nodes.size(); ++i) {

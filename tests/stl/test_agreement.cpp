@@ -166,6 +166,24 @@ TEST(Agreement, MonitorEqualsBruteForceAndItsIntervalAlwaysContainsTheValue) {
   EXPECT_GT(early, 0);  // some verdicts were certain before the end of the signal
 }
 
+// Windows far longer than the signal cost O(n) offline and give the clipped values.
+TEST(Agreement, HugeWindowsOnShortSignalsAreClippedCheaply) {
+  CompileOptions o;
+  o.end = EndMode::kTruncate;
+  const std::vector<std::string> names = {"x", "y", "z"};
+  std::mt19937_64 rng(3);
+  for (const char* f : {"always[1,1000000000] x >= 0", "eventually[0,1000000000] x >= 0",
+                        "x > -1 until[0,1000000000] x >= 1", "not (y < 0 until[2,1000000000] z > 0)",
+                        "eventually[3,900000000] always[0,1000000000] (x > y)"}) {
+    const Spec s = parse_formula(f);
+    const long n = 12;
+    const std::vector<double> x = testing::random_signal(rng, n, 3);
+    const auto r = evaluate(Program::compile(s, names, o), x, n, true);
+    BruteForce bf(s, names, x, n, 1.0);
+    for (long k = 0; k < n; ++k) ASSERT_EQ(r.rho[static_cast<std::size_t>(k)], bf.root(k)) << f << " at " << k;
+  }
+}
+
 // A reused monitor (reset) gives the same answers as a fresh one.
 TEST(Agreement, ResetMonitorBehavesLikeAFreshOne) {
   std::mt19937_64 rng(99);

@@ -221,6 +221,10 @@ TEST(Monitor, StateIsBoundedByTheWindowsNotTheSignal) {
   EXPECT_GT(bytes, 4u * 1001u * 24u);
   EXPECT_LT(bytes, 4u * 1001u * 24u * 2u);
   EXPECT_THROW(BatchMonitor(p, 0, 4), InputError);
+  // Absurd nested windows are refused before anything is allocated.
+  const Program huge = Program::compile(parse_formula("eventually[0,1000000000] always[0,1000000000] x > 0"),
+                                        std::vector<std::string>{"x"}, CompileOptions{});
+  EXPECT_THROW(BatchMonitor(huge, 3, 64), InputError);
 }
 
 }  // namespace
