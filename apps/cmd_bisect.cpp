@@ -33,6 +33,7 @@ struct BisectFlags {
   bool all = false;
   bool quiet = false;
   std::string json;
+  std::string write_scenarios;
 };
 
 std::string distribution_text(const engine::Problem& pb) {
@@ -73,6 +74,10 @@ int run_bisect(BisectFlags& f, CLI::App* cmd) {
   const engine::Problem pb = engine::make_problem(o);
   print_warnings(pb);
   bo.validate_options(pb.Q);
+  if (!f.write_scenarios.empty()) {
+    // The exact scenarios of this run, for another tool or a later --scenarios-file replay.
+    sim::write_scenarios(f.write_scenarios, *pb.scenarios, 0, pb.Q);
+  }
   const auto checker = pb.make_checker();
   std::unique_ptr<sim::ScenarioSource> vsrc;
   std::unique_ptr<engine::Checker> vchecker;
@@ -236,6 +241,8 @@ Runner add_bisect_command(CLI::App& parent) {
   cmd->add_flag("--all", f->all, "Compute every scenario's threshold μ_i (naive; slower) and report mu_i");
   cmd->add_flag("--quiet", f->quiet, "No human summary, no progress bar");
   cmd->add_option("--json", f->json, "Write the result as JSON to PATH, or - for stdout");
+  cmd->add_option("--write-scenarios", f->write_scenarios,
+                  "Write the Q scenarios used (.npy float64 (Q,N,m+n), otherwise CSV)");
   return [f, cmd] { return run_bisect(*f, cmd); };
 }
 

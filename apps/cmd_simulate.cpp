@@ -78,10 +78,7 @@ int run_simulate(SimulateFlags& f, CLI::App* cmd) {
     throw sim::InputError("--scenario " + std::to_string(f.scenario) + ": the scenario set has only " +
                           std::to_string(pb.Q) + " scenarios (0 … " + std::to_string(pb.Q - 1) + ")");
   if (!f.write_scenarios.empty()) {
-    const bool npy = f.write_scenarios.size() > 4 &&
-                     f.write_scenarios.compare(f.write_scenarios.size() - 4, 4, ".npy") == 0;
-    if (npy) sim::write_scenarios_npy(f.write_scenarios, *pb.scenarios, f.scenario, 1);
-    else sim::write_scenarios_csv(f.write_scenarios, *pb.scenarios, f.scenario, 1);
+    sim::write_scenarios(f.write_scenarios, *pb.scenarios, f.scenario, 1);
   }
   const auto checker = pb.make_checker();
   const sim::LaneJob job{f.scenario, f.mu};

@@ -423,4 +423,10 @@ void write_scenarios_csv(const std::string& path, const ScenarioSource& source, 
   finish_out(out, path);
 }
 
+void write_scenarios(const std::string& path, const ScenarioSource& source, long first, long count) {
+  const bool npy = path.size() >= 4 && path.compare(path.size() - 4, 4, ".npy") == 0;
+  if (npy) write_scenarios_npy(path, source, first, count);
+  else write_scenarios_csv(path, source, first, count);
+}
+
 }  // namespace nadir::sim

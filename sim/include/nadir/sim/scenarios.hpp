@@ -94,6 +94,9 @@ void write_scenarios_npy(const std::string& path, const ScenarioSource& source, 
 void write_scenarios_csv(const std::string& path, const ScenarioSource& source, long first,
                          long count);
 
+/// Writes .npy when path ends in ".npy", CSV otherwise (what `--write-scenarios` does).
+void write_scenarios(const std::string& path, const ScenarioSource& source, long first, long count);
+
 /// Options of the named deterministic profiles. Times in seconds; a change at time T takes effect
 /// from the first step k with k·Δt ≥ T (1e-9 relative guard), as METHOD.md §5's windows.
 struct ProfileOptions {
