@@ -28,71 +28,82 @@ struct View {
   double u = 0;
 };
 
-// Lane kernels: contiguous loops the compiler vectorises; cloned for AVX2 with a run-time
-// dispatch (the default clone runs anywhere). No FMA (the target has -ffp-contract=off), so every
-// clone rounds exactly like the offline evaluator.
-__attribute__((target_clones("avx2", "default"))) void k_affine(double* __restrict o,
+// Lane kernels: contiguous loops the compiler vectorises (for the machine's vector width when the
+// build uses -march=native, NADIR_NATIVE). Kept out of line on purpose: with `__restrict`
+// parameters GCC if-converts and vectorises them, which it does not always do once inlined. No
+// FMA (the target has -ffp-contract=off), so they round exactly like the offline evaluator.
+[[gnu::noinline]] void k_affine(double* __restrict o,
                                                                const double* __restrict x,
                                                                double c, double w, int n) {
+#pragma GCC ivdep
   for (int l = 0; l < n; ++l) o[l] = c + w * x[l];
 }
-__attribute__((target_clones("avx2", "default"))) void k_affine_add(double* __restrict o,
+[[gnu::noinline]] void k_affine_add(double* __restrict o,
                                                                    const double* __restrict x,
                                                                    double w, int n) {
+#pragma GCC ivdep
   for (int l = 0; l < n; ++l) o[l] = o[l] + w * x[l];
 }
 // The same, last term of the predicate: a NaN (e.g. a diverged simulation, or inf − inf) counts
 // as −∞, a violation.
-__attribute__((target_clones("avx2", "default"))) void k_affine_nan(double* __restrict o,
+[[gnu::noinline]] void k_affine_nan(double* __restrict o,
                                                                    const double* __restrict x,
                                                                    double c, double w, int n) {
+#pragma GCC ivdep
   for (int l = 0; l < n; ++l) {
     const double r = c + w * x[l];
     o[l] = r != r ? -kInf : r;
   }
 }
-__attribute__((target_clones("avx2", "default"))) void k_affine_add_nan(double* __restrict o,
+[[gnu::noinline]] void k_affine_add_nan(double* __restrict o,
                                                                        const double* __restrict x,
                                                                        double w, int n) {
+#pragma GCC ivdep
   for (int l = 0; l < n; ++l) {
     const double r = o[l] + w * x[l];
     o[l] = r != r ? -kInf : r;
   }
 }
-__attribute__((target_clones("avx2", "default"))) void k_min2(double* __restrict o,
+[[gnu::noinline]] void k_min2(double* __restrict o,
                                                              const double* __restrict a,
                                                              const double* __restrict b, int n) {
+#pragma GCC ivdep
   for (int l = 0; l < n; ++l) o[l] = b[l] < a[l] ? b[l] : a[l];
 }
-__attribute__((target_clones("avx2", "default"))) void k_max2(double* __restrict o,
+[[gnu::noinline]] void k_max2(double* __restrict o,
                                                              const double* __restrict a,
                                                              const double* __restrict b, int n) {
+#pragma GCC ivdep
   for (int l = 0; l < n; ++l) o[l] = b[l] > a[l] ? b[l] : a[l];
 }
-__attribute__((target_clones("avx2", "default"))) void k_min(double* __restrict o,
+[[gnu::noinline]] void k_min(double* __restrict o,
                                                             const double* __restrict a, int n) {
+#pragma GCC ivdep
   for (int l = 0; l < n; ++l) o[l] = a[l] < o[l] ? a[l] : o[l];
 }
-__attribute__((target_clones("avx2", "default"))) void k_max(double* __restrict o,
+[[gnu::noinline]] void k_max(double* __restrict o,
                                                             const double* __restrict a, int n) {
+#pragma GCC ivdep
   for (int l = 0; l < n; ++l) o[l] = a[l] > o[l] ? a[l] : o[l];
 }
 // Running min (is_min) or max with the origin of the extreme; strict comparison: the earliest
 // origin wins ties. `vo == nullptr`: every value has origin `org`.
-__attribute__((target_clones("avx2", "default"))) void k_fold_min(double* __restrict acc,
+[[gnu::noinline]] void k_fold_min(double* __restrict acc,
                                                                  long* __restrict ao,
                                                                  const double* __restrict v,
                                                                  long org, int n) {
+#pragma GCC ivdep
   for (int l = 0; l < n; ++l) {
     const bool m = v[l] < acc[l];
     acc[l] = m ? v[l] : acc[l];
     ao[l] = m ? org : ao[l];
   }
 }
-__attribute__((target_clones("avx2", "default"))) void k_fold_max(double* __restrict acc,
+[[gnu::noinline]] void k_fold_max(double* __restrict acc,
                                                                  long* __restrict ao,
                                                                  const double* __restrict v,
                                                                  long org, int n) {
+#pragma GCC ivdep
   for (int l = 0; l < n; ++l) {
     const bool m = v[l] > acc[l];
     acc[l] = m ? v[l] : acc[l];
@@ -159,6 +170,17 @@ struct BatchMonitor::Impl {
   bool finished = false;
 
   const Node& node(int i) const { return d->nodes[static_cast<std::size_t>(i)]; }
+
+  // Calls f(first column, count) over the active columns: one run of G·lanes columns when every
+  // lane is active (the instance blocks are then contiguous), else one run per instance.
+  template <class F>
+  void runs(int active, F&& f) const {
+    if (active == lanes) {
+      f(0L, static_cast<int>(cols));
+      return;
+    }
+    for (int g = 0; g < G; ++g) f(static_cast<long>(g) * lanes, active);
+  }
 
   // ---------------- construction ----------------
   // Bytes the range nodes and delay rings will need (the rest is a few arrays per node).
@@ -299,6 +321,7 @@ struct BatchMonitor::Impl {
       probe_node.push_back(r);
       probe_slot.push_back(node(r).kind == Kind::kSingle ? -1 : add_slot(r, 0));
     }
+    build_schedule();
   }
 
   static constexpr long kNever = std::numeric_limits<long>::max();
@@ -454,10 +477,57 @@ struct BatchMonitor::Impl {
   }
 
   // ---------------- push ----------------
+  // Schedule: the nodes with something to do at push k (work or feeding rings/slots) change only
+  // at a few boundary pushes, so the list is rebuilt there and push k visits only those nodes.
+  std::vector<long> visit_begin, visit_end, boundaries;  // boundaries: sorted, unique
+  std::vector<int> active_nodes;                         // capacity = node count (no allocation)
+  std::size_t next_boundary = 0;
+
+  void build_schedule() {
+    const std::size_t nn = st.size();
+    visit_begin.assign(nn, 0);
+    visit_end.assign(nn, -1);
+    for (std::size_t i = 0; i < nn; ++i) {
+      const Node& n = d->nodes[i];
+      const NodeState& s = st[i];
+      long b = s.work_begin, e = s.work_end;
+      if (!s.rings_out.empty() || !s.slots_out.empty()) {
+        const bool pw = n.kind == Kind::kPointwise;
+        const long eb = pw ? n.lo : n.lo + n.h, ee = pw ? n.hi : n.hi + n.h;
+        if (e < b) {
+          b = eb;
+          e = ee;
+        } else {
+          b = std::min(b, eb);
+          e = std::max(e, ee);
+        }
+      }
+      visit_begin[i] = b;
+      visit_end[i] = e;
+      if (e >= b) {
+        boundaries.push_back(b);
+        boundaries.push_back(e + 1);
+      }
+    }
+    std::sort(boundaries.begin(), boundaries.end());
+    boundaries.erase(std::unique(boundaries.begin(), boundaries.end()), boundaries.end());
+    active_nodes.reserve(nn);
+  }
+
+  void reschedule(long k) {
+    active_nodes.clear();
+    for (std::size_t i = 0; i < st.size(); ++i)
+      if (k >= visit_begin[i] && k <= visit_end[i]) active_nodes.push_back(static_cast<int>(i));
+    while (next_boundary < boundaries.size() && boundaries[next_boundary] <= k) ++next_boundary;
+  }
+
   void push(const double* data, long stride, int active, long k) {
     now = k;
-    const int nn = static_cast<int>(st.size());
-    for (int i = 0; i < nn; ++i) {
+    if (k == 0 || (next_boundary < boundaries.size() && k >= boundaries[next_boundary])) {
+      if (k == 0) next_boundary = 0;
+      reschedule(k);
+    }
+    for (const int i : active_nodes) {
       const Node& n = d->nodes[static_cast<std::size_t>(i)];
       NodeState& s = st[static_cast<std::size_t>(i)];
       if (k >= s.work_begin && k <= s.work_end) {
@@ -519,46 +589,48 @@ struct BatchMonitor::Impl {
     if (n.op == Op::kPred) {
       const Linear& L = d->preds[static_cast<std::size_t>(n.pred)];
       const std::size_t terms = L.sig.size();
-      for (int g = 0; g < G; ++g) {
+      const double c = L.c;
+      // One run over all instances when the caller's rows are laid out like ours.
+      const bool whole = active == lanes && stride == lanes;
+      for (int g = 0; g < (whole ? 1 : G); ++g) {
         double* __restrict o = s.out.data() + static_cast<std::size_t>(g) * lanes;
-        const double c = L.c;
+        const int len = whole ? static_cast<int>(cols) : active;
         if (terms == 0) {
-          for (int l = 0; l < active; ++l) o[l] = c;
+          for (int l = 0; l < len; ++l) o[l] = c;
           continue;
         }
         // r = c + w0·x0 + w1·x1 + …, in this order (as the offline evaluator).
         auto x = [&](std::size_t t) { return data + (static_cast<long>(L.sig[t]) * G + g) * stride; };
         if (terms == 1) {
-          k_affine_nan(o, x(0), c, L.w[0], active);
+          k_affine_nan(o, x(0), c, L.w[0], len);
         } else {
-          k_affine(o, x(0), c, L.w[0], active);
-          for (std::size_t t = 1; t + 1 < terms; ++t) k_affine_add(o, x(t), L.w[t], active);
-          k_affine_add_nan(o, x(terms - 1), L.w[terms - 1], active);
+          k_affine(o, x(0), c, L.w[0], len);
+          for (std::size_t t = 1; t + 1 < terms; ++t) k_affine_add(o, x(t), L.w[t], len);
+          k_affine_add_nan(o, x(terms - 1), L.w[terms - 1], len);
         }
       }
       return;
     }
     // and/or of pointwise kids
     const bool is_min = n.op == Op::kAnd;
-    for (int g = 0; g < G; ++g) {
-      const std::size_t c0 = static_cast<std::size_t>(g) * lanes;
+    runs(active, [&](long c0, int len) {
       double* o = s.out.data() + c0;
       const double* a = st[static_cast<std::size_t>(n.kids[0].node)].out.data() + c0;
       const double* b1 = st[static_cast<std::size_t>(n.kids[1].node)].out.data() + c0;
       if (is_min) {
-        k_min2(o, a, b1, active);
+        k_min2(o, a, b1, len);
       } else {
-        k_max2(o, a, b1, active);
+        k_max2(o, a, b1, len);
       }
       for (std::size_t k = 2; k < n.kids.size(); ++k) {
         const double* b = st[static_cast<std::size_t>(n.kids[k].node)].out.data() + c0;
         if (is_min) {
-          k_min(o, b, active);
+          k_min(o, b, len);
         } else {
-          k_max(o, b, active);
+          k_max(o, b, len);
         }
       }
-    }
+    });
   }
 
   // ---------------- single-time nodes ----------------
@@ -573,26 +645,25 @@ struct BatchMonitor::Impl {
         if (absent(j)) return;
         const KidOut ko = kid_out(i, 0, k);
         const bool is_min = n.op == Op::kAlways;
-        for (int g = 0; g < G; ++g) {
-          const std::size_t c0 = static_cast<std::size_t>(g) * lanes;
+        runs(active, [&](long c0, int len) {
           double* __restrict acc = s.acc.data() + c0;
           long* __restrict ao = s.acc_o.data() + c0;
           const double* __restrict v = ko.v + c0;
           if (ko.o == nullptr) {
             if (is_min) {
-              k_fold_min(acc, ao, v, ko.o_scalar, active);
+              k_fold_min(acc, ao, v, ko.o_scalar, len);
             } else {
-              k_fold_max(acc, ao, v, ko.o_scalar, active);
+              k_fold_max(acc, ao, v, ko.o_scalar, len);
             }
           } else {
             const long* __restrict vo = ko.o + c0;
-            for (int l = 0; l < active; ++l) {
+            for (int l = 0; l < len; ++l) {
               const bool m = is_min ? v[l] < acc[l] : v[l] > acc[l];
               acc[l] = m ? v[l] : acc[l];
               ao[l] = m ? vo[l] : ao[l];
             }
           }
-        }
+        });
         return;
       }
       case Op::kUntil:
@@ -678,20 +749,19 @@ struct BatchMonitor::Impl {
         continue;
       }
       out_uni = false;
-      for (int g = 0; g < G; ++g) {
-        const std::size_t c0 = static_cast<std::size_t>(g) * lanes;
+      runs(active, [&](long c0, int len) {
         double* o = out.data() + c0;
-        std::copy_n(arrs[0] + c0, active, o);
+        std::copy_n(arrs[0] + c0, len, o);
         for (std::size_t a = 1; a < na; ++a) {
           if (is_min) {
-            k_min(o, arrs[a] + c0, active);
+            k_min(o, arrs[a] + c0, len);
           } else {
-            k_max(o, arrs[a] + c0, active);
+            k_max(o, arrs[a] + c0, len);
           }
         }
         if (uni != (is_min ? kInf : -kInf))  // a finite uniform kid (not produced today)
-          for (int l = 0; l < active; ++l) o[l] = is_min ? std::min(o[l], uni) : std::max(o[l], uni);
-      }
+          for (int l = 0; l < len; ++l) o[l] = is_min ? std::min(o[l], uni) : std::max(o[l], uni);
+      });
       if (overflow) {  // more than 64 array kids: fold the rest one by one (rare)
         for (std::size_t k = 0; k < n.kids.size(); ++k) {
           const View v = kid_view(i, k, upper);
@@ -727,16 +797,15 @@ struct BatchMonitor::Impl {
         if (v.u != -dominating) return false;  // a finite uniform: recompute
         continue;                               // the identity: no change
       }
-      for (int g = 0; g < G; ++g) {
-        const std::size_t c0 = static_cast<std::size_t>(g) * lanes;
+      runs(active, [&](long c0, int len) {
         if (out_uni) {
-          std::copy_n(v.v + c0, active, out.data() + c0);
+          std::copy_n(v.v + c0, len, out.data() + c0);
         } else if (is_min) {
-          k_min(out.data() + c0, v.v + c0, active);
+          k_min(out.data() + c0, v.v + c0, len);
         } else {
-          k_max(out.data() + c0, v.v + c0, active);
+          k_max(out.data() + c0, v.v + c0, len);
         }
-      }
+      });
       out_uni = false;
     }
     return true;
