@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "nadir/stl/error.hpp"
+#include "nadir/stl/evaluate.hpp"
 #include "nadir/stl/monitor.hpp"
 #include "nadir/stl/program.hpp"
 #include "nadir/stl/spec.hpp"
@@ -210,6 +211,59 @@ TEST(Monitor, MinimumOverInstancesAndMovedLanes) {
   EXPECT_EQ(mon.lower(1), -2.0);
   EXPECT_EQ(mon.lower(2), 3.0);
   EXPECT_EQ(mon.decision(2).instance, 0);
+}
+
+// The real presets (windows of thousands of samples, uk-paper's range path) through the monitor
+// agree exactly with the offline evaluator, per lane, as the minimum over generators.
+TEST(Monitor, PresetsAgreeExactlyWithTheOfflineEvaluator) {
+  const double dt = 0.5;
+  for (const char* name : {"uk", "uk-paper"}) {
+    CompileOptions o;
+    o.dt = dt;
+    const Program p = Program::compile(load_spec(name), kSignals, o);
+    const long n = p.horizon() + 1;
+    const int G = 3, B = 4;
+    // f per (lane, generator): a damped dip whose depth and recovery level differ by lane/generator.
+    auto f = [&](int l, int g, long k) {
+      const double t = static_cast<double>(k) * dt;
+      return 50.0 - (0.3 + 0.15 * l + 0.05 * g) * std::exp(-t / (8.0 + g)) * std::sin(0.3 * t + 0.1 * l) -
+             (0.05 + 0.04 * l) * (1.0 - std::exp(-t / 50.0));
+    };
+    BatchMonitor mon(p, G, B);
+    mon.reset(B);
+    std::vector<std::vector<double>> offline(static_cast<std::size_t>(B * G));
+    for (int l = 0; l < B; ++l)
+      for (int g = 0; g < G; ++g) {
+        auto& x = offline[static_cast<std::size_t>(l * G + g)];
+        x.resize(static_cast<std::size_t>(3 * n));
+        for (long k = 0; k < n; ++k) {
+          x[3 * k] = f(l, g, k);
+          x[3 * k + 1] = (f(l, g, k + 1) - f(l, g, k)) / dt;
+          x[3 * k + 2] = 0.2 + 0.01 * l;
+        }
+      }
+    Block blk(G, B);
+    for (long k = 0; k < n; ++k) {
+      for (int l = 0; l < B; ++l)
+        for (int g = 0; g < G; ++g) {
+          const auto& x = offline[static_cast<std::size_t>(l * G + g)];
+          blk.set(g, l, x[3 * k], x[3 * k + 1], x[3 * k + 2]);
+        }
+      mon.push(blk.data.data(), B, B);
+    }
+    mon.finish(B);
+    for (int l = 0; l < B; ++l) {
+      double expect = std::numeric_limits<double>::infinity();
+      std::vector<double> sub(p.subformula_names().size(), std::numeric_limits<double>::infinity());
+      for (int g = 0; g < G; ++g) {
+        const auto r = evaluate(p, offline[static_cast<std::size_t>(l * G + g)], n);
+        expect = std::min(expect, r.rho0);
+        for (std::size_t i = 0; i < sub.size(); ++i) sub[i] = std::min(sub[i], r.subformula_rho0[i]);
+      }
+      EXPECT_EQ(mon.lower(l), expect) << name << " lane " << l;
+      EXPECT_EQ(mon.subformula_values(l), sub) << name << " lane " << l;
+    }
+  }
 }
 
 TEST(Monitor, StateIsBoundedByTheWindowsNotTheSignal) {
