@@ -7,6 +7,7 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/fast_math.hpp"
@@ -323,8 +324,14 @@ EulerCounters EulerSimulator::run(const ScenarioSource& source, std::span<const 
     EulerCounters counters;
   };
   tbb::enumerable_thread_specific<Worker> workers;
-  const long B = options_.batch_size;
-  const long nblocks = (static_cast<long>(jobs.size()) + B - 1) / B;
+  // Fewer jobs than would fill every worker's block (a threshold refinement's 7 lanes, an
+  // audit's 50): split them evenly over the workers instead, so no core idles. Lanes are
+  // bit-identical whatever block they land in, so this changes no result.
+  const long n = static_cast<long>(jobs.size());
+  const long workers_max = std::max(1, tbb::this_task_arena::max_concurrency());
+  long B = options_.batch_size;
+  if (n < B * workers_max) B = std::max(1L, (n + workers_max - 1) / workers_max);
+  const long nblocks = (n + B - 1) / B;
   tbb::parallel_for(tbb::blocked_range<long>(0, nblocks, 1), [&](const tbb::blocked_range<long>& r) {
     Worker& w = workers.local();
     if (!w.ws) {
