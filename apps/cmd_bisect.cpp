@@ -243,7 +243,7 @@ Runner add_bisect_command(CLI::App& parent) {
   cmd->add_option("--json", f->json, "Write the result as JSON to PATH, or - for stdout");
   cmd->add_option("--write-scenarios", f->write_scenarios,
                   "Write the Q scenarios used (.npy float64 (Q,N,m+n), otherwise CSV)");
-  return [f, cmd] { return run_bisect(*f, cmd); };
+  return [f, cmd] { return with_json_on_error("bisect", f->json, [&] { return run_bisect(*f, cmd); }); };
 }
 
 }  // namespace nadir::app

@@ -140,7 +140,7 @@ Runner add_simulate_command(CLI::App& parent) {
   cmd->add_option("--json", f->json, "Write the result as JSON to PATH, or - for stdout");
   cmd->add_option("--write-scenarios", f->write_scenarios, "Write the scenario used (.npy or .csv)");
   cmd->add_flag("--quiet", f->quiet, "No human summary");
-  return [f, cmd] { return run_simulate(*f, cmd); };
+  return [f, cmd] { return with_json_on_error("simulate", f->json, [&] { return run_simulate(*f, cmd); }); };
 }
 
 }  // namespace nadir::app

@@ -7,7 +7,11 @@
 
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
+
+#include "nadir/engine/error.hpp"
 #include "nadir/sim/error.hpp"
+#include "nadir/stl/error.hpp"
 
 namespace nadir::app {
 
@@ -41,5 +45,38 @@ nlohmann::ordered_json json_number(double x) {
 }
 
 std::string json_text(const nlohmann::ordered_json& j) { return j.dump(2) + "\n"; }
+
+int with_json_on_error(const char* command, const std::string& json_path, const std::function<int()>& run) {
+  auto write = [&](const char* status, const char* what) {
+    if (json_path.empty()) return;
+    nlohmann::ordered_json j;
+    j["command"] = command;
+    j["status"] = status;
+    j["error"] = what;
+    try {
+      write_text_atomic(json_path, json_text(j));
+    } catch (const std::exception&) {
+      // The original error is the one to report; an unwritable JSON path adds nothing.
+    }
+  };
+  try {
+    return run();
+  } catch (const CLI::Error& e) {
+    write("usage_error", e.what());
+    throw;
+  } catch (const sim::InputError& e) {
+    write("bad_input", e.what());
+    throw;
+  } catch (const stl::InputError& e) {
+    write("bad_input", e.what());
+    throw;
+  } catch (const engine::InputError& e) {
+    write("bad_input", e.what());
+    throw;
+  } catch (const std::exception& e) {
+    write("internal_error", e.what());
+    throw;
+  }
+}
 
 }  // namespace nadir::app

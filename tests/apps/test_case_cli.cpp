@@ -13,39 +13,16 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_runner.hpp"
+
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using nadir::testing::CliRun;
+using nadir::testing::slurp;
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::filesystem::path tmp(const std::string& name) { return nadir::testing::temp_path("case_" + name); }
 
-std::filesystem::path tmp(const std::string& name) {
-  return std::filesystem::temp_directory_path() /
-         ("nadir_case_cli_" + std::to_string(::getpid()) + "_" + name);
-}
-
-CliRun nadir(const std::string& args) {
-  const char* bin = std::getenv("NADIR_BIN");
-  const auto out = tmp("stdout"), err = tmp("stderr");
-  const std::string cmd = std::string(bin ? bin : "nadir") + " " + args + " > " + out.string() +
-                          " 2> " + err.string() + " < /dev/null";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
-}
+CliRun nadir(const std::string& args) { return nadir::testing::run_nadir(args); }
 
 TEST(CaseCli, Ieee9JsonHas15States9LinesGeneratorBuses123AndAStableStep) {
   const CliRun r = nadir("case --case ieee9 --dt 0.005 --json -");

@@ -130,3 +130,18 @@ TEST(CliBadInput, ScenarioFileWithTheWrongShapeNamesTheFile) {
 }
 
 }  // namespace
+
+namespace {
+TEST(BisectCli, JsonIsWrittenWithAStatusEvenOnBadInput) {
+  const auto json = nadir::testing::temp_path("bad.json");
+  const auto r = nadir::testing::run_nadir("bisect --case smib --beta 2 --json " + json.string());
+  EXPECT_EQ(r.code, 2);
+  const auto j = nlohmann::json::parse(nadir::testing::slurp(json));
+  EXPECT_EQ(j["status"], "usage_error");
+  EXPECT_NE(j["error"].get<std::string>().find("beta"), std::string::npos);
+  const auto r2 = nadir::testing::run_nadir("bisect --case nosuch.json --json " + json.string());
+  EXPECT_EQ(r2.code, 3);
+  EXPECT_EQ(nlohmann::json::parse(nadir::testing::slurp(json))["status"], "bad_input");
+  std::filesystem::remove(json);
+}
+}  // namespace
