@@ -47,10 +47,8 @@ std::string distribution_text(const engine::Problem& pb) {
     s << "all " << md.channels() << " buses";
   } else {
     s << "buses ";
-    for (std::size_t i = 0; i < pb.channels.size(); ++i) {
-      const int c = pb.channels[i];
-      s << (i ? "," : "") << (c < md.m ? md.gen_buses[c] : md.load_buses[c - md.m]);
-    }
+    const std::vector<int> buses = pb.disturbed_buses();
+    for (std::size_t i = 0; i < buses.size(); ++i) s << (i ? "," : "") << buses[i];
   }
   return s.str();
 }

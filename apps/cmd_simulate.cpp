@@ -30,17 +30,15 @@ struct SimulateFlags {
 
 std::string trajectory_csv(const engine::Problem& pb, const engine::Trajectory& t) {
   const auto& md = pb.build.model;
-  std::vector<int> chans = pb.channels;
-  if (chans.empty())
-    for (int c = 0; c < md.channels(); ++c) chans.push_back(c);
-  auto bus_of = [&](int c) { return c < md.m ? md.gen_buses[c] : md.load_buses[c - md.m]; };
+  const std::vector<int> chans = pb.active_channels();
+  const std::vector<int> buses = pb.disturbed_buses();
   std::ostringstream s;
   s << std::setprecision(17);
   s << "t";
   for (int g = 0; g < md.m; ++g) s << ",f_" << md.gen_buses[g];
   for (int g = 0; g < md.m; ++g) s << ",rocof_" << md.gen_buses[g];
   s << ",zmax";
-  for (int c : chans) s << ",w_" << bus_of(c);
+  for (int bus : buses) s << ",w_" << bus;
   s << "\n";
   const long n = t.samples();
   const int nc = md.channels();

@@ -80,14 +80,7 @@ nlohmann::ordered_json problem_json(const engine::Problem& pb) {
       break;
   }
   sc["hold"] = static_cast<double>(pb.hold_steps) * pb.dt;
-  std::vector<int> buses;
-  if (pb.channels.empty()) {
-    buses = md.gen_buses;
-    buses.insert(buses.end(), md.load_buses.begin(), md.load_buses.end());
-  } else {
-    for (int c : pb.channels) buses.push_back(c < md.m ? md.gen_buses[c] : md.load_buses[c - md.m]);
-  }
-  sc["buses"] = buses;
+  sc["buses"] = pb.disturbed_buses();
   j["scenarios"] = sc;
   j["seed"] = pb.options.seed;
   j["version"] = std::string(nadir::kVersion) + " (git " + nadir::kGitCommit + ")";

@@ -35,6 +35,20 @@ std::vector<std::string> Problem::signal_names() {
   return names;
 }
 
+std::vector<int> Problem::active_channels() const {
+  if (!channels.empty()) return channels;
+  std::vector<int> all(static_cast<std::size_t>(build.model.channels()));
+  for (std::size_t c = 0; c < all.size(); ++c) all[c] = static_cast<int>(c);
+  return all;
+}
+
+std::vector<int> Problem::disturbed_buses() const {
+  const sim::LureModel& md = build.model;
+  std::vector<int> buses;
+  for (int c : active_channels()) buses.push_back(c < md.m ? md.gen_buses[c] : md.load_buses[c - md.m]);
+  return buses;
+}
+
 std::unique_ptr<Checker> Problem::make_checker() const {
   return std::make_unique<Checker>(build.model, *program, *scenarios, check);
 }

@@ -74,6 +74,10 @@ struct Problem {
 
   /// The checker for this problem (scenarios as given).
   std::unique_ptr<Checker> make_checker() const;
+  /// Disturbed channels (all m + n when `channels` is empty), [G; L] order.
+  std::vector<int> active_channels() const;
+  /// External bus ids of active_channels().
+  std::vector<int> disturbed_buses() const;
   /// Signals names of the monitor: f, rocof, zmax.
   static std::vector<std::string> signal_names();
 };
