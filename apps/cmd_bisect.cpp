@@ -139,6 +139,8 @@ int run_bisect(BisectFlags& f, CLI::App* cmd) {
                   << "the critical feasible set an interval [0, μ*]\n";
       else if (s.audit.ran)
         std::cout << "  convex bound withheld: the audit found a feasible set that is not an interval\n";
+      else
+        std::cout << "  convex bound withheld: no audit ran (nothing binds, --audit-points 0, or interrupted)\n";
       std::cout << "  i.e. " << assumption << "\n";
       if (s.audit.ran) {
         std::cout << "audit: " << s.audit.points << " points in (0, μ*] on the critical scenario: "

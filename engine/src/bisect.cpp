@@ -223,7 +223,8 @@ BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& option
   }
 
   // Audit (METHOD.md §6): the critical scenario(s) must be feasible on a grid in (0, μ*].
-  if (options.audit_points > 0 && out.critical_scenario >= 0 && out.mu_star > 0.0) {
+  // (Skipped after an interruption: the user asked to stop, and μ̂ is only an upper bound.)
+  if (options.audit_points > 0 && out.critical_scenario >= 0 && out.mu_star > 0.0 && !interrupted) {
     out.audit.ran = true;
     out.audit.points = options.audit_points;
     std::vector<long> audited;
@@ -243,7 +244,9 @@ BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& option
   // Risk (METHOD.md §7).
   out.eps_nonconvex = out.support_size == 0 ? eps_nonconvex(0, Q, options.beta)
                                             : eps_nonconvex(out.support_size, Q, options.beta);
-  if (out.audit.passed) {
+  // The convex bound needs interval-shaped feasible sets: given only when the audit ran and
+  // found no break (never on trust, e.g. with --audit-points 0 or after an interruption).
+  if (out.audit.ran && out.audit.passed) {
     out.eps_convex = options.discard == 0 ? eps_convex(Q, options.beta)
                                           : eps_discard(options.discard, Q, options.beta);
   }

@@ -211,3 +211,38 @@ TEST(BisectOptions, ValidateNamesFieldAndRule) {
 
 }  // namespace
 }  // namespace nadir::engine
+
+namespace nadir::engine {
+namespace {
+TEST(Bisect, ConvexBoundNeedsAnAuditThatRan) {
+  ProblemOptions o;
+  o.case_name = "smib";
+  o.horizon = 100;
+  o.scenarios = 30;
+  const Problem pb = make_problem(o);
+  const auto checker = pb.make_checker();
+  BisectOptions bo;
+  bo.audit_points = 0;
+  const BisectSummary s = bisect(*checker, pb.Q, bo);
+  EXPECT_EQ(s.status, BisectStatus::kOk);
+  EXPECT_FALSE(s.audit.ran);
+  EXPECT_FALSE(s.eps_convex.has_value());
+}
+
+TEST(Bisect, StopBeforeTheFirstRoundEndsInterruptedWithAnUpperBound) {
+  ProblemOptions o;
+  o.case_name = "smib";
+  o.horizon = 100;
+  o.scenarios = 200;
+  const Problem pb = make_problem(o);
+  const auto checker = pb.make_checker();
+  std::atomic<bool> stop{true};  // set before the run: it ends after the first round
+  const BisectSummary s = bisect(*checker, pb.Q, BisectOptions{}, nullptr, &stop);
+  EXPECT_EQ(s.status, BisectStatus::kInterrupted);
+  EXPECT_FALSE(s.audit.ran);
+  // μ̂ over the scenarios checked is an upper bound on μ*_Q over all of them.
+  const BisectSummary full = bisect(*checker, pb.Q, BisectOptions{});
+  EXPECT_GE(s.mu_star, full.mu_star);
+}
+}  // namespace
+}  // namespace nadir::engine

@@ -74,7 +74,7 @@ struct BisectSummary {
   long critical_scenario = -1;   ///< argmin T(i) (0-based; ties: smallest index)
   int support_size = 0;          ///< s*: 1 (or r + 1 with discarding), 0 when not binding
   double eps_nonconvex = 1.0;    ///< ε(s*; Q, β) of the paper's theorem
-  std::optional<double> eps_convex;  ///< 1 − β^(1/Q) (or the discarding bound); withheld if the audit broke
+  std::optional<double> eps_convex;  ///< 1 − β^(1/Q) (or the discarding bound); only when the audit ran and passed
   CheckResult critical_at_mu_star;   ///< verdict of the critical scenario at μ* (binding point)
   CheckResult at_zero;               ///< verdict of the undisturbed system (μ = 0)
   std::vector<double> mu_i;          ///< T(i) for every scenario (naive mode only; μ_max if ≥ μ_max)
