@@ -141,7 +141,7 @@ std::unique_ptr<EulerWorkspace> EulerSimulator::make_workspace() const {
   ws->f_next.assign(md.m * b, 0.0);
   ws->signals.assign(kNumSignals * md.m * b, 0.0);
   ws->w_chunk.assign(chunk * md.channels() * b, 0.0);
-  ws->w_lane.assign(chunk * md.channels(), 0.0);
+  ws->w_lane.assign(b * chunk * md.channels(), 0.0);
   ws->mu.assign(b, 0.0);
   ws->job.assign(b, 0);
   ws->scenario.assign(b, 0);
@@ -180,7 +180,7 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   observer.begin_block(first_job, jobs);
 
   constexpr double kInvTwoPi = 0.5 / std::numbers::pi;
-  const long chunk = static_cast<long>(ws.w_lane.size()) / std::max(nc, 1);
+  const long chunk = static_cast<long>(ws.w_chunk.size()) / (std::max(nc, 1) * B);
   long chunk_k0 = -chunk;  // first step held in w_chunk
 
   double* s = ws.s_cur.data();
@@ -196,12 +196,19 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   for (int g = 0; g < m; ++g)
     for (int l = 0; l < active; ++l) f_prev[g * B + l] = 50.0 + f_prev[g * B + l] * kInvTwoPi;
 
+  // Lane l's steps are fetched into its own row of w_lane ([lane][step·channel]) and then
+  // transposed into w_chunk ([step·channel][lane]) with the lane index innermost: the writes are
+  // contiguous and the reads revisit the same B cache lines, where a per-lane scatter with stride
+  // B would touch a new line on every store (it cost ~20 % of the step loop).
+  const long lane_len = chunk * nc;
   auto fill_chunk = [&](long k0) {
     const long len = std::min(chunk, N - k0);
-    for (int l = 0; l < active; ++l) {
-      source.fill(ws.scenario[l], k0, len, std::span<double>(ws.w_lane.data(), len * nc));
-      for (long t = 0; t < len; ++t)
-        for (int c = 0; c < nc; ++c) ws.w_chunk[(t * nc + c) * B + l] = ws.w_lane[t * nc + c];
+    for (int l = 0; l < active; ++l)
+      source.fill(ws.scenario[l], k0, len, std::span<double>(ws.w_lane.data() + l * lane_len, len * nc));
+    for (long tc = 0; tc < len * nc; ++tc) {
+      double* dst = ws.w_chunk.data() + tc * B;
+      const double* src = ws.w_lane.data() + tc;
+      for (int l = 0; l < active; ++l) dst[l] = src[l * lane_len];
     }
     chunk_k0 = k0;
   };

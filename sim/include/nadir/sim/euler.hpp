@@ -108,7 +108,7 @@ struct EulerWorkspace {
   std::vector<double> f_next;        // m × B, f at sample k + 1
   std::vector<double> signals;       // kNumSignals·m × B
   std::vector<double> w_chunk;       // chunk × channels × B, normalised w, [step][channel][lane]
-  std::vector<double> w_lane;        // chunk × channels, one lane's fill() target
+  std::vector<double> w_lane;        // B × chunk × channels, [lane][step][channel]: fill() targets
   std::vector<double> mu;            // B
   std::vector<long> job;             // B, index into the caller's job list
   std::vector<long> scenario;        // B
