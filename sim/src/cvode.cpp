@@ -1,6 +1,8 @@
 // The CVODE reference simulator: see nadir/sim/cvode.hpp and docs/cvode.md.
 #include "nadir/sim/cvode.hpp"
 
+#include "sparse_lists.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -117,43 +119,9 @@ void check_setup(int flag, const char* call) {
                              flag_name(flag));
 }
 
-/// Compressed sparse lists of a dense matrix, by column (CSC) or by row (CSR). Exact zeros are
-/// skipped: the incidence-structured B_v and C_z have at most two entries per line.
-struct SparseLists {
-  std::vector<int> ptr;
-  std::vector<int> index;
-  std::vector<double> value;
-};
-
-SparseLists by_columns(const Eigen::MatrixXd& M) {
-  SparseLists s;
-  s.ptr.push_back(0);
-  for (Eigen::Index j = 0; j < M.cols(); ++j) {
-    for (Eigen::Index i = 0; i < M.rows(); ++i) {
-      if (M(i, j) != 0.0) {
-        s.index.push_back(static_cast<int>(i));
-        s.value.push_back(M(i, j));
-      }
-    }
-    s.ptr.push_back(static_cast<int>(s.index.size()));
-  }
-  return s;
-}
-
-SparseLists by_rows(const Eigen::MatrixXd& M) {
-  SparseLists s;
-  s.ptr.push_back(0);
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    for (Eigen::Index j = 0; j < M.cols(); ++j) {
-      if (M(i, j) != 0.0) {
-        s.index.push_back(static_cast<int>(j));
-        s.value.push_back(M(i, j));
-      }
-    }
-    s.ptr.push_back(static_cast<int>(s.index.size()));
-  }
-  return s;
-}
+using detail::by_columns;
+using detail::by_rows;
+using detail::SparseLists;
 
 void check_shape(const char* name, const Eigen::MatrixXd& M, Eigen::Index rows,
                  Eigen::Index cols, const std::string& model_name) {

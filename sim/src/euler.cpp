@@ -12,6 +12,7 @@
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/fast_math.hpp"
 #include "nadir/sim/stability.hpp"
+#include "sparse_lists.hpp"
 
 namespace nadir::sim {
 
@@ -39,49 +40,34 @@ void EulerOptions::validate() const {
   if (check_interval < 1)
     fail("check_interval", std::to_string(check_interval), "must be ≥ 1", "8 is the default");
   if (chunk_steps < 1)
-    fail("chunk_steps", std::to_string(chunk_steps), "must be ≥ 1", "256 is the default");
+    fail("chunk_steps", std::to_string(chunk_steps), "must be ≥ 1", "32 is the default");
 }
 
-// Compressed sparse rows of a matrix acting on a block of lane rows: out row r =
-// Σ_j val[j] · in row col[j], j in [ptr[r], ptr[r+1]).
+// A matrix by rows (detail::SparseLists) acting on a block of lane rows: out row r =
+// Σ_k value[k] · in row index[k], k in [ptr[r], ptr[r+1]).
 struct EulerSimulator::Sparse {
   int rows = 0;
-  std::vector<int> ptr, col;
-  std::vector<double> val;
+  detail::SparseLists s;
 
-  static Sparse from_dense(const Eigen::MatrixXd& a) {
-    Sparse s;
-    s.rows = static_cast<int>(a.rows());
-    s.ptr.push_back(0);
-    for (int r = 0; r < a.rows(); ++r) {
-      for (int c = 0; c < a.cols(); ++c) {
-        if (a(r, c) != 0.0) {
-          s.col.push_back(c);
-          s.val.push_back(a(r, c));
-        }
-      }
-      s.ptr.push_back(static_cast<int>(s.col.size()));
-    }
-    return s;
-  }
+  static Sparse from_dense(const Eigen::MatrixXd& a) { return {static_cast<int>(a.rows()), detail::by_rows(a)}; }
 
   // out and in are row-major lane blocks with the given stride; n active lanes.
   void apply(const double* in, double* out, long stride, int n) const {
     for (int r = 0; r < rows; ++r) {
       double* o = out + r * stride;
-      const int b = ptr[r], e = ptr[r + 1];
+      const int b = s.ptr[r], e = s.ptr[r + 1];
       if (b == e) {
         std::fill(o, o + n, 0.0);
         continue;
       }
       {
-        const double v = val[b];
-        const double* x = in + static_cast<long>(col[b]) * stride;
+        const double v = s.value[b];
+        const double* x = in + static_cast<long>(s.index[b]) * stride;
         for (int l = 0; l < n; ++l) o[l] = v * x[l];
       }
       for (int j = b + 1; j < e; ++j) {
-        const double v = val[j];
-        const double* x = in + static_cast<long>(col[j]) * stride;
+        const double v = s.value[j];
+        const double* x = in + static_cast<long>(s.index[j]) * stride;
         for (int l = 0; l < n; ++l) o[l] += v * x[l];
       }
     }
