@@ -3,6 +3,8 @@
 // inverses (exactly the smallest Q), and the validation messages.
 #include <gtest/gtest.h>
 
+#include "expect_error.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -119,16 +121,10 @@ double exact_eps(int k, int Q, double beta) {
 
 double rel(double a, double b) { return std::fabs(a - b) / std::fabs(b); }
 
+// Expects `f` to throw InputError whose message contains every string in `parts`.
 template <class F>
-void expect_input_error(F&& f, std::vector<std::string> parts) {
-  try {
-    f();
-    ADD_FAILURE() << "expected InputError containing '" << parts.front() << "'";
-  } catch (const InputError& e) {
-    for (const auto& p : parts)
-      EXPECT_NE(std::string(e.what()).find(p), std::string::npos)
-          << "message '" << e.what() << "' lacks '" << p << "'";
-  }
+void expect_input_error(F&& f, const std::vector<std::string>& parts) {
+  nadir::testing::expect_error_containing<InputError>(f, parts);
 }
 
 // The design accuracy is ~1e-14 relative (docs/risk.md); the oracle brackets the root to

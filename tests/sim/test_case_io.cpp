@@ -14,6 +14,7 @@
 
 #include "nadir/sim/case_io.hpp"
 #include "nadir/sim/error.hpp"
+#include "sim/case_test_util.hpp"
 #include "nadir/sim/matpower.hpp"
 #include "nadir/sim/model.hpp"
 #include "nadir/sim/network.hpp"
@@ -23,19 +24,7 @@ namespace {
 using namespace nadir::sim;
 using json = nlohmann::json;
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("(not an InputError) ") + e.what();
-  }
-  return "(no exception)";
-}
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << (haystack)
+using nadir::sim::testing::message_of;
 
 std::filesystem::path temp_path(const std::string& name) {
   return std::filesystem::temp_directory_path() /

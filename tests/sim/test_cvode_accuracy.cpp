@@ -23,6 +23,7 @@ namespace {
 
 using testing::random_stable;
 using testing::smib;
+using testing::held_uniform;
 using testing::stability_constant;
 using testing::ZohPropagator;
 
@@ -58,19 +59,6 @@ Eigen::MatrixXd exact_linear(const LureModel& model, double dt, long N, double m
   return X;
 }
 
-/// w_k uniform in [−1, 1]^channels, redrawn every `hold` steps.
-std::vector<double> held_uniform(int channels, long N, long hold, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
-  std::vector<double> w(static_cast<std::size_t>(N) * channels);
-  std::vector<double> current(channels);
-  for (long k = 0; k < N; ++k) {
-    if (k % hold == 0)
-      for (double& c : current) c = uniform(rng);
-    std::copy(current.begin(), current.end(), w.begin() + k * channels);
-  }
-  return w;
-}
 
 /// Decay rate α = −max Re λ(A) > 0 of a stable A.
 double decay_rate(const LureModel& model) {

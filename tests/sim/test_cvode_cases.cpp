@@ -18,6 +18,8 @@
 namespace nadir::sim {
 namespace {
 
+using testing::held_uniform;
+
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 LureModel ieee9(double f_s) {
@@ -43,18 +45,6 @@ Sampled integrate(const LureModel& model, const CvodeOptions& options, double dt
   return out;
 }
 
-std::vector<double> held_uniform(int channels, long N, long hold, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
-  std::vector<double> w(static_cast<std::size_t>(N) * channels);
-  std::vector<double> current(channels);
-  for (long k = 0; k < N; ++k) {
-    if (k % hold == 0)
-      for (double& c : current) c = uniform(rng);
-    std::copy(current.begin(), current.end(), w.begin() + k * channels);
-  }
-  return w;
-}
 
 TEST(CvodeOnBuiltModels, BuiltinSmibIsTheHandBuiltSmib) {
   const LureModel built = build_model(builtin_case("smib")).model;

@@ -3,9 +3,11 @@
 // model builder: SMIB exactly as METHOD.md §2, random stable linear systems with a sine
 // nonlinearity on a few "lines", and a ring of m generators with governors (3m states) built
 // from the formulas of METHOD.md §2 with the ieee9 per-unit scaling.
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -166,6 +168,21 @@ inline double stability_constant(const LureModel& model, double dt, long N) {
     K = std::max(K, P.cwiseAbs().rowwise().sum().maxCoeff());
   }
   return K;
+}
+
+/// w_k uniform in [−1, 1]^channels (std::mt19937_64, not the product's generator: these tests
+/// need any bounded piecewise-constant input), redrawn every `hold` steps; N × channels row-major.
+inline std::vector<double> held_uniform(int channels, long N, long hold, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  std::vector<double> w(static_cast<std::size_t>(N) * channels);
+  std::vector<double> current(channels);
+  for (long k = 0; k < N; ++k) {
+    if (k % hold == 0)
+      for (double& c : current) c = uniform(rng);
+    std::copy(current.begin(), current.end(), w.begin() + k * channels);
+  }
+  return w;
 }
 
 }  // namespace nadir::sim::testing

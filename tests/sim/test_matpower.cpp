@@ -12,6 +12,7 @@
 
 #include "nadir/sim/case_io.hpp"
 #include "nadir/sim/error.hpp"
+#include "sim/case_test_util.hpp"
 #include "nadir/sim/matpower.hpp"
 #include "nadir/sim/model.hpp"
 
@@ -19,19 +20,7 @@ namespace {
 
 using namespace nadir::sim;
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("(not an InputError) ") + e.what();
-  }
-  return "(no exception)";
-}
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << (haystack)
+using nadir::sim::testing::message_of;
 
 // A 4-bus case exercising the format: comments (also after rows), commas, a cell array, a
 // parallel line, a transformer (ratio 0.95), an out-of-service generator and branch, extra

@@ -3,6 +3,8 @@
 // File round trips and file errors are in test_scenarios_io.cpp.
 #include <gtest/gtest.h>
 
+#include "expect_error.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -19,15 +21,8 @@ using u64 = std::uint64_t;
 
 // Expects `f` to throw InputError whose message contains every string in `parts`.
 template <class F>
-void expect_input_error(F&& f, std::vector<std::string> parts) {
-  try {
-    f();
-    ADD_FAILURE() << "expected InputError containing '" << parts.front() << "'";
-  } catch (const InputError& e) {
-    for (const auto& p : parts)
-      EXPECT_NE(std::string(e.what()).find(p), std::string::npos)
-          << "message '" << e.what() << "' lacks '" << p << "'";
-  }
+void expect_input_error(F&& f, const std::vector<std::string>& parts) {
+  nadir::testing::expect_error_containing<InputError>(f, parts);
 }
 
 std::vector<double> fill_all(const ScenarioSource& s, long i) {

@@ -2,6 +2,8 @@
 // writes them, and every kind of bad file giving an error that names the file and the place.
 #include <gtest/gtest.h>
 
+#include "expect_error.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -37,16 +39,10 @@ class ScenarioFiles : public ::testing::Test {
   fs::path dir_;
 };
 
+// Expects `f` to throw InputError whose message contains every string in `parts`.
 template <class F>
-void expect_input_error(F&& f, std::vector<std::string> parts) {
-  try {
-    f();
-    ADD_FAILURE() << "expected InputError containing '" << parts.front() << "'";
-  } catch (const InputError& e) {
-    for (const auto& p : parts)
-      EXPECT_NE(std::string(e.what()).find(p), std::string::npos)
-          << "message '" << e.what() << "' lacks '" << p << "'";
-  }
+void expect_input_error(F&& f, const std::vector<std::string>& parts) {
+  nadir::testing::expect_error_containing<InputError>(f, parts);
 }
 
 std::vector<double> all_values(const ScenarioSource& s) {
