@@ -205,20 +205,26 @@ struct CvodeIntegrator::Impl {
     }
   }
 
-  /// Dense column-major J = A + B_v diag(gain) C_z with leading dimension ld.
-  void jacobian_dense(const double* x, double* J, Eigen::Index ld) const {
-    for (int j = 0; j < nx; ++j)
-      for (int i = 0; i < nx; ++i) J[i + j * ld] = model.A(i, j);
-    if (options.linear_only) return;
+  /// Adds B_v diag(gain(x)) C_z to the Jacobian through entry(i, j) (a reference to J(i, j)), so
+  /// the dense and the band storage share one loop over the lines' sparse lists.
+  template <class Entry>
+  void add_nonlinear_part(const double* x, Entry&& entry) const {
     gains(x);
     for (int l = 0; l < lines; ++l) {
       for (int p = bv_cols.ptr[l]; p < bv_cols.ptr[l + 1]; ++p) {
         const double bg = bv_cols.value[p] * gain[l];
         const int i = bv_cols.index[p];
-        for (int q = cz_rows.ptr[l]; q < cz_rows.ptr[l + 1]; ++q)
-          J[i + cz_rows.index[q] * ld] += bg * cz_rows.value[q];
+        for (int q = cz_rows.ptr[l]; q < cz_rows.ptr[l + 1]; ++q) entry(i, cz_rows.index[q]) += bg * cz_rows.value[q];
       }
     }
+  }
+
+  /// Dense column-major J = A + B_v diag(gain) C_z with leading dimension ld.
+  void jacobian_dense(const double* x, double* J, Eigen::Index ld) const {
+    for (int j = 0; j < nx; ++j)
+      for (int i = 0; i < nx; ++i) J[i + j * ld] = model.A(i, j);
+    if (options.linear_only) return;
+    add_nonlinear_part(x, [&](int i, int j) -> double& { return J[i + j * ld]; });
   }
 
   /// Band J: every entry inside the band is written (those of A outside its pattern are 0).
@@ -229,15 +235,7 @@ struct CvodeIntegrator::Impl {
       for (int i = i0; i <= i1; ++i) SM_ELEMENT_B(J, i, j) = model.A(i, j);
     }
     if (options.linear_only) return;
-    gains(x);
-    for (int l = 0; l < lines; ++l) {
-      for (int p = bv_cols.ptr[l]; p < bv_cols.ptr[l + 1]; ++p) {
-        const double bg = bv_cols.value[p] * gain[l];
-        const int i = bv_cols.index[p];
-        for (int q = cz_rows.ptr[l]; q < cz_rows.ptr[l + 1]; ++q)
-          SM_ELEMENT_B(J, i, cz_rows.index[q]) += bg * cz_rows.value[q];
-      }
-    }
+    add_nonlinear_part(x, [&](int i, int j) -> double& { return SM_ELEMENT_B(J, i, j); });
   }
 
   // ---- C callbacks (no allocation, no exceptions) ----
