@@ -24,5 +24,6 @@ Runner add_simulate_command(CLI::App& parent);
 Runner add_bisect_command(CLI::App& parent);
 Runner add_risk_command(CLI::App& parent);
 Runner add_stl_command(CLI::App& parent);
+Runner add_compare_command(CLI::App& parent);
 
 }  // namespace nadir::app

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   add(add_bisect_command(app));
   add(add_risk_command(app));
   add(add_stl_command(app));
+  add(add_compare_command(app));
 
   try {
     app.parse(argc, argv);
