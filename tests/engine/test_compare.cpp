@@ -130,7 +130,9 @@ TEST_F(SmibStudy, RowsRunLargestStepFirstOnOneHorizonWithTheSameScenarios) {
   EXPECT_EQ(s().hold, 0.1);
   for (std::size_t r = 0; r < 3; ++r) {
     const CompareRow& row = s().rows[r];
-    if (r) EXPECT_LT(row.dt, s().rows[r - 1].dt);
+    if (r) {
+      EXPECT_LT(row.dt, s().rows[r - 1].dt);
+    }
     EXPECT_NEAR(static_cast<double>(row.steps) * row.dt, s().horizon, 1e-9 * s().horizon);
     EXPECT_NEAR(static_cast<double>(row.hold_steps) * row.dt, s().hold, 1e-12);
     // The disturbance at every hold-interval start is bit-identical across the rows.
@@ -173,7 +175,9 @@ TEST_F(SmibStudy, RelativeErrorsAreAgainstTheTightestReference) {
     bool reached = false;
     for (const auto& row : s().rows) {
       reached |= row.dt == *s().largest_dt_within;
-      if (reached) EXPECT_LE(std::fabs(*row.rel_err_mu_star), 0.01);
+      if (reached) {
+        EXPECT_LE(std::fabs(*row.rel_err_mu_star), 0.01);
+      }
     }
     EXPECT_TRUE(reached);
     if (s().rows.front().dt != *s().largest_dt_within) {
