@@ -66,6 +66,7 @@ endif()
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/nadir/version.hpp @ONLY)
 
 add_subdirectory(stl)
+add_subdirectory(plot)
 add_subdirectory(sim)
 add_subdirectory(engine)
 add_subdirectory(apps)

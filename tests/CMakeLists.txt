@@ -2,7 +2,7 @@
 #        tests/<folder>/slow_*.cpp -> nadir_<folder>_slow  (label `slow`).
 include(GoogleTest)
 set(NADIR_TEST_ENV "NADIR_BIN=$<TARGET_FILE:nadir>;NADIR_SOURCE_DIR=${CMAKE_SOURCE_DIR};NADIR_SHARED_DIR=${CMAKE_SOURCE_DIR}/../shared")
-foreach(folder stl sim engine apps)
+foreach(folder stl sim engine apps plot)
   foreach(kind unit slow)
     if(kind STREQUAL "unit")
       file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp)
@@ -14,7 +14,7 @@ foreach(folder stl sim engine apps)
     if(_srcs)
       add_executable(${_name} ${_srcs})
       target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
-      target_link_libraries(${_name} PRIVATE nadir::engine nadir::sim nadir::stl GTest::gtest_main
+      target_link_libraries(${_name} PRIVATE nadir::engine nadir::sim nadir::stl nadir::plot GTest::gtest_main
                             nlohmann_json::nlohmann_json TBB::tbb)
       if(folder STREQUAL "apps")
         add_dependencies(${_name} nadir)

@@ -1,0 +1,471 @@
+#include "nadir/plot/figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "nadir/plot/svg.hpp"
+
+namespace nadir::plot {
+
+namespace {
+
+const char* const kTimeLabel = "time t (s)";
+
+Axis make_axis(const std::string& label, Scale scale, std::optional<double> lo = std::nullopt,
+               std::optional<double> hi = std::nullopt) {
+  Axis a;
+  a.label = label;
+  a.scale = scale;
+  a.min = lo;
+  a.max = hi;
+  return a;
+}
+
+struct SignalPanel {
+  const char* signal;
+  const char* unit;
+};
+
+/// Colour per requirement name, stable across panels.
+std::map<std::string, std::size_t> requirement_colors(const Envelope& env) {
+  std::map<std::string, std::size_t> c;
+  for (const auto& r : env.requirements) c.try_emplace(r.name, c.size());
+  return c;
+}
+
+void add_bands(Panel& p, const Envelope& env, const std::string& signal, const std::string& unit) {
+  const auto colors = requirement_colors(env);
+  for (const auto& r : env.requirements) {
+    if (r.signal != signal) continue;
+    Band b;
+    b.x0 = r.t_lo;
+    b.x1 = r.t_hi;
+    b.y0 = r.lo;
+    b.y1 = r.hi;
+    b.fill = band_color(colors.at(r.name));
+    b.edge = b.fill;
+    b.opacity = r.eventually ? 0.10 : 0.18;
+    std::string bound;
+    if (std::isfinite(r.lo) && std::isfinite(r.hi))
+      bound = format_number(r.lo, 5) + " … " + format_number(r.hi, 5);
+    else if (std::isfinite(r.lo))
+      bound = "≥ " + format_number(r.lo, 5);
+    else
+      bound = "≤ " + format_number(r.hi, 5);
+    b.label = r.name + ": " + bound + (unit.empty() ? "" : " " + unit) + ", " + format_number(r.t_lo, 5) + "–" +
+              format_number(r.t_hi, 5) + " s" + (r.eventually ? " (eventually)" : "");
+    b.tooltip = r.name + ": " + r.text;
+    p.bands.push_back(b);
+  }
+}
+
+/// The end of the early part worth its own panel: the latest window end well before the horizon,
+/// rounded up to a nice number; 0 when every window reaches (nearly) the horizon.
+double zoom_end(const Envelope& env, double horizon) {
+  double end = 0.0;
+  for (const auto& r : env.requirements)
+    if (r.t_hi < 0.9 * horizon) end = std::max(end, r.t_hi);
+  if (!(end > 0.0) || horizon < 4.0 * end) return 0.0;
+  const double step = nice_step(end / 4.0);
+  return std::min(horizon, std::ceil(1.2 * end / step) * step);
+}
+
+double window_end(const Envelope& env, const std::string& signal) {
+  double end = 0.0;
+  for (const auto& r : env.requirements)
+    if (r.signal == signal) end = std::max(end, r.t_hi);
+  return end;
+}
+
+LineSeries series_of(const std::vector<double>& y, double dt, const std::string& label, const std::string& color) {
+  LineSeries s;
+  s.y = y;
+  s.x0 = 0.0;
+  s.dx = dt;
+  s.label = label;
+  s.color = color;
+  return s;
+}
+
+void add_tightest(Panel& p, const ResponseData& d, const std::string& signal) {
+  if (!d.tightest) return;
+  const auto& t = *d.tightest;
+  const Requirement* req = nullptr;
+  for (const auto& r : d.envelope.requirements)
+    if (r.name == t.subformula && r.signal == signal) {
+      req = &r;
+      break;
+    }
+  if (!req || !(d.dt > 0.0)) return;
+  const long k = std::lround(t.time / d.dt);
+  double y = NAN;
+  if (signal == "zmax") {
+    if (k >= 0 && k < static_cast<long>(d.zmax.size())) y = d.zmax[static_cast<std::size_t>(k)];
+  } else {
+    const auto& v = signal == "f" ? d.f : d.rocof;
+    if (t.generator >= 0 && t.generator < static_cast<int>(v.size()) && k >= 0 &&
+        k < static_cast<long>(v[static_cast<std::size_t>(t.generator)].size()))
+      y = v[static_cast<std::size_t>(t.generator)][static_cast<std::size_t>(k)];
+  }
+  if (!std::isfinite(y)) return;
+  Marker m;
+  m.x = t.time;
+  m.y = y;
+  m.shape = MarkerShape::kDiamond;
+  m.color = "#d62728";
+  m.label = "tightest: " + t.subformula;
+  if (t.generator >= 0 && t.generator < static_cast<int>(d.generators.size()))
+    m.label += ", " + d.generators[static_cast<std::size_t>(t.generator)];
+  m.label += ", t = " + format_number(t.time, 4) + " s, ρ = " + format_number(t.rho, 3);
+  m.in_legend = true;
+  p.markers.push_back(m);
+}
+
+Panel frequency_panel(const ResponseData& d, double t_end, const std::string& title) {
+  Panel p;
+  p.title = title;
+  p.x = make_axis(kTimeLabel, Scale::kLinear, 0.0, t_end);
+  p.y.label = "frequency f (Hz)";
+  for (std::size_t g = 0; g < d.f.size(); ++g)
+    p.lines.push_back(series_of(d.f[g], d.dt, g < d.generators.size() ? d.generators[g] : "gen " + std::to_string(g + 1),
+                                series_color(g)));
+  add_bands(p, d.envelope, "f", "Hz");
+  add_tightest(p, d, "f");
+  return p;
+}
+
+/// Appends the response panels from grid row `row` on (2 columns); returns the next free row.
+int add_response_panels(Figure& fig, const ResponseData& d, int row) {
+  const long n = d.zmax.empty() ? (d.f.empty() ? 0 : static_cast<long>(d.f[0].size())) : static_cast<long>(d.zmax.size());
+  const double horizon = n > 1 ? static_cast<double>(n - 1) * d.dt : d.dt;
+  const double zoom = zoom_end(d.envelope, horizon);
+  const double main_end = zoom > 0.0 ? zoom : horizon;
+  Panel f1 = frequency_panel(d, main_end, zoom > 0.0 ? "Frequency, first " + format_number(zoom, 4) + " s"
+                                                     : "Frequency of every generator");
+  f1.row = row;
+  f1.col_span = 2;
+  fig.panels.push_back(f1);
+  fig.row_heights.push_back(330);
+  ++row;
+  if (zoom > 0.0) {
+    Panel f2 = frequency_panel(d, horizon, "Frequency, whole horizon (" + format_number(horizon, 5) + " s)");
+    f2.row = row++;
+    f2.col_span = 2;
+    fig.panels.push_back(f2);
+    fig.row_heights.push_back(280);
+  }
+  // RoCoF over a few times its window (the inertial response), else the main range.
+  const double rw = window_end(d.envelope, "rocof");
+  const double r_end = rw > 0.0 ? std::min(horizon, std::max(4.0 * rw, 20.0 * d.dt)) : main_end;
+  Panel pr;
+  pr.title = rw > 0.0 ? "RoCoF, first " + format_number(r_end, 4) + " s" : "RoCoF";
+  pr.x = make_axis(kTimeLabel, Scale::kLinear, 0.0, r_end);
+  pr.y.label = "RoCoF (Hz/s)";
+  for (std::size_t g = 0; g < d.rocof.size(); ++g)
+    pr.lines.push_back(series_of(d.rocof[g], d.dt, "", series_color(g)));
+  pr.notes.push_back("forward difference of f; colours as above");
+  add_bands(pr, d.envelope, "rocof", "Hz/s");
+  add_tightest(pr, d, "rocof");
+  pr.row = row;
+  pr.col = 0;
+  fig.panels.push_back(pr);
+
+  Panel pz;
+  pz.title = "Largest line-angle deviation";
+  pz.x = make_axis(kTimeLabel, Scale::kLinear, 0.0, horizon);
+  pz.y.label = "zmax (rad)";
+  pz.lines.push_back(series_of(d.zmax, d.dt, "", "#333333"));
+  pz.notes.push_back("zmax = max over lines of |z|");
+  add_bands(pz, d.envelope, "zmax", "rad");
+  for (const auto& r : d.envelope.requirements)
+    if (r.signal == "zmax" && std::isfinite(r.hi)) {
+      Rule u;
+      u.value = r.hi;
+      u.label = "z̄ = " + format_number(r.hi, 4) + " rad";
+      u.color = "#4e79a7";
+      pz.rules.push_back(u);
+    }
+  add_tightest(pz, d, "zmax");
+  pz.row = row;
+  pz.col = 1;
+  fig.panels.push_back(pz);
+  fig.row_heights.push_back(270);
+  ++row;
+
+  Panel pw;
+  pw.title = "Disturbance μ·w" + std::string(zoom > 0.0 ? ", first " + format_number(zoom, 4) + " s" : "");
+  pw.x = make_axis(kTimeLabel, Scale::kLinear, 0.0, main_end);
+  pw.y.label = "μ·w (p.u.)";
+  const bool label_each = d.w.size() <= 6;
+  for (std::size_t c = 0; c < d.w.size(); ++c) {
+    LineSeries s = series_of(d.w[c], d.dt, label_each && c < d.channels.size() ? d.channels[c] : "", series_color(c));
+    s.step = false;
+    s.width = label_each ? 1.2 : 0.8;
+    s.opacity = label_each ? 1.0 : 0.6;
+    pw.lines.push_back(s);
+  }
+  if (!label_each) {
+    std::string buses;
+    for (std::size_t c = 0; c < d.channels.size(); ++c) buses += (c ? ", " : "") + d.channels[c];
+    pw.notes.push_back(std::to_string(d.w.size()) + " disturbed buses, one line each: " + buses);
+  }
+  if (d.w.empty()) pw.notes.push_back("no disturbance recorded");
+  pw.row = row;
+  pw.col_span = 2;
+  fig.panels.push_back(pw);
+  fig.row_heights.push_back(220);
+  ++row;
+  return row;
+}
+
+void add_envelope_caption(Figure& fig, const Envelope& env) {
+  std::string drawn;
+  for (const auto& r : env.requirements) drawn += (drawn.empty() ? "" : "; ") + r.name + ": " + r.text;
+  if (!drawn.empty()) fig.caption.push_back("Shaded: the allowed region of each requirement of the spec, read from its named sub-formulas (" + drawn + ").");
+  for (const auto& u : env.undrawn) fig.caption.push_back("Not drawn: " + u + ".");
+}
+
+}  // namespace
+
+Figure simulate_figure(const ResponseData& d) {
+  Figure fig;
+  fig.title = d.title;
+  fig.subtitle = d.subtitle;
+  fig.columns = 2;
+  add_response_panels(fig, d, 0);
+  fig.caption = d.caption;
+  add_envelope_caption(fig, d.envelope);
+  return fig;
+}
+
+Figure bisect_figure(const BisectData& d) {
+  Figure fig;
+  fig.title = d.critical.title;
+  fig.subtitle = d.critical.subtitle;
+  fig.columns = 2;
+  int row = add_response_panels(fig, d.critical, 0);
+
+  Panel pe;
+  pe.title = "Empirical distribution of the thresholds μ_i*";
+  pe.x.label = "threshold μ_i* (p.u.)";
+  pe.y.label = "fraction of the Q scenarios";
+  std::vector<double> t;
+  long censored = 0;
+  for (double v : d.thresholds) {
+    if (!std::isfinite(v)) continue;
+    if (d.mu_max > 0.0 && v >= d.mu_max) ++censored;
+    else t.push_back(v);
+  }
+  std::sort(t.begin(), t.end());
+  const double Q = static_cast<double>(std::max<long>(1, d.Q));
+  if (!t.empty()) {
+    LineSeries s;
+    s.step = true;
+    s.color = "#1f77b4";
+    s.width = 1.8;
+    s.label = "F(μ) = #{i : μ_i* ≤ μ} / Q";
+    s.x.push_back(t.front());
+    s.y.push_back(0.0);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      s.x.push_back(t[i]);
+      s.y.push_back(static_cast<double>(i + 1) / Q);
+    }
+    pe.lines.push_back(s);
+  }
+  Rule r;
+  r.vertical = true;
+  r.value = d.mu_star;
+  r.label = "μ*_Q = " + format_number(d.mu_star, 6);
+  r.color = "#d62728";
+  pe.rules.push_back(r);
+  if (d.all_thresholds) {
+    pe.notes.push_back("all Q = " + std::to_string(d.Q) + " thresholds (--all)" +
+                       (censored ? "; " + std::to_string(censored) + " at the cap μ_max = " + format_number(d.mu_max, 4) + " not drawn" : ""));
+  } else {
+    pe.notes.push_back("the " + std::to_string(t.size()) + " refined thresholds of Q = " + std::to_string(d.Q) +
+                       " (the others withstood the running bound ≥ μ* when checked): exact up to μ*, a lower bound above; --all gives every one");
+  }
+  pe.row = row;
+  pe.col = 0;
+  pe.col_span = d.curve.empty() ? 2 : 1;
+  if (!t.empty()) {
+    pe.x.min = std::min(t.front(), d.mu_star) - 0.05 * std::max(1e-12, t.back() - std::min(t.front(), d.mu_star));
+    pe.x.max = t.back() + 0.05 * std::max(1e-12, t.back() - std::min(t.front(), d.mu_star));
+    if (!(*pe.x.max > *pe.x.min)) {
+      pe.x.min = t.front() * 0.99 - 1e-9;
+      pe.x.max = t.back() * 1.01 + 1e-9;
+    }
+    pe.y.min = 0.0;
+    pe.y.max = static_cast<double>(t.size()) / Q * 1.06;
+  }
+  fig.panels.push_back(pe);
+
+  if (!d.curve.empty()) {
+    Panel pc;
+    pc.title = "Resilience–risk trade-off (--curve)";
+    pc.x.label = "risk bound ε";
+    pc.y.label = "μ* (p.u.)";
+    LineSeries a, b;
+    a.label = "ε non-convex (paper)";
+    a.color = "#1f77b4";
+    b.label = d.convex_valid ? "ε discarding (convex; audit passed)" : "ε discarding (convex; NOT valid: audit failed)";
+    b.color = "#ff7f0e";
+    b.dash = d.convex_valid ? "" : "4 3";
+    double lo = kInf, hi = 0;
+    for (const auto& c : d.curve) {
+      a.x.push_back(c.eps_nonconvex);
+      a.y.push_back(c.mu_star);
+      b.x.push_back(c.eps_discard);
+      b.y.push_back(c.mu_star);
+      for (double e : {c.eps_nonconvex, c.eps_discard})
+        if (e > 0 && std::isfinite(e)) {
+          lo = std::min(lo, e);
+          hi = std::max(hi, e);
+        }
+    }
+    a.points = b.points = true;
+    pc.lines = {a, b};
+    if (hi > 0 && hi / lo > 20.0) pc.x.scale = Scale::kLog;
+    pc.notes.push_back("one point per number r = 0 … " + std::to_string(d.curve.back().discarded) + " of discarded scenarios");
+    pc.row = row;
+    pc.col = 1;
+    fig.panels.push_back(pc);
+  }
+  fig.row_heights.push_back(290);
+  fig.caption = d.critical.caption;
+  add_envelope_caption(fig, d.critical.envelope);
+  return fig;
+}
+
+std::optional<PowerLaw> fit_power_law(const std::vector<double>& x, const std::vector<double>& y) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) {
+    if (!(x[i] > 0.0) || !(y[i] > 0.0) || !std::isfinite(x[i]) || !std::isfinite(y[i])) continue;
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    sx += lx;
+    sy += ly;
+    sxx += lx * lx;
+    sxy += lx * ly;
+    ++n;
+  }
+  if (n < 2) return std::nullopt;
+  const double den = n * sxx - sx * sx;
+  if (!(std::fabs(den) > 1e-12 * std::max(1.0, n * sxx))) return std::nullopt;  // all x equal
+  const double p = (n * sxy - sx * sy) / den;
+  return PowerLaw{p, std::exp((sy - p * sx) / n)};
+}
+
+Figure compare_figure(const CompareData& d) {
+  Figure fig;
+  fig.title = d.title;
+  fig.subtitle = d.subtitle;
+  fig.caption = d.caption;
+  fig.columns = 2;
+  fig.row_heights = {340};
+  Panel pm;
+  pm.title = "μ*_Q versus the Euler step";
+  pm.x = make_axis("Euler step Δt (s)", Scale::kLog);
+  pm.y.label = "μ*_Q (p.u.)";
+  LineSeries m;
+  m.x = d.dt;
+  m.y = d.mu_star;
+  m.label = "Euler";
+  m.points = true;
+  pm.lines.push_back(m);
+  if (d.mu_star_reference) {
+    Rule r;
+    r.value = *d.mu_star_reference;
+    r.label = d.reference_label + ": μ*_Q = " + format_number(*d.mu_star_reference, 6);
+    r.in_legend = true;
+    r.color = "#d62728";
+    pm.rules.push_back(r);
+  }
+  pm.row = 0;
+  pm.col = 0;
+  fig.panels.push_back(pm);
+
+  Panel pe;
+  pe.title = "Trajectory error versus the Euler step";
+  pe.x = make_axis("Euler step Δt (s)", Scale::kLog);
+  pe.y = make_axis(d.error_label, Scale::kLog);
+  LineSeries e;
+  e.x = d.dt;
+  e.y = d.error;
+  e.label = "error against " + d.reference_label;
+  e.points = true;
+  e.color = "#2ca02c";
+  pe.lines.push_back(e);
+  const std::optional<PowerLaw> fit = d.fit ? d.fit : fit_power_law(d.dt, d.error);
+  if (fit) {
+    double lo = kInf, hi = 0;
+    for (double v : d.dt)
+      if (v > 0 && std::isfinite(v)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    if (hi > 0) {
+      LineSeries f;
+      const int k = 24;
+      for (int i = 0; i <= k; ++i) {
+        const double x = lo * std::pow(hi / lo, static_cast<double>(i) / k);
+        f.x.push_back(x);
+        f.y.push_back(fit->coefficient * std::pow(x, fit->order));
+      }
+      f.label = "fit: error ∝ Δt^" + format_number(fit->order, 3) + " (order " + format_number(fit->order, 3) + ")";
+      f.dash = "6 4";
+      f.color = "#555555";
+      pe.lines.push_back(f);
+    }
+  } else {
+    pe.notes.push_back("no order fitted: fewer than two positive errors");
+  }
+  pe.row = 0;
+  pe.col = 1;
+  fig.panels.push_back(pe);
+  return fig;
+}
+
+Figure screen_figure(const ScreenData& d) {
+  Figure fig;
+  fig.title = d.title;
+  fig.subtitle = d.subtitle;
+  fig.caption = d.caption;
+  Panel p;
+  p.x = make_axis(d.x_label, d.x_log ? Scale::kLog : Scale::kLinear);
+  if (d.heat_map && !d.series.empty()) {
+    fig.row_heights = {std::clamp(120.0 + 34.0 * static_cast<double>(d.series.size()), 300.0, 640.0)};
+    p.title = "μ*_Q over " + d.x_label + " × " + d.series_label;
+    p.y = make_axis(d.series_label, d.series_log ? Scale::kLog : Scale::kLinear);
+    HeatMap h;
+    h.x = d.x;
+    h.y = d.series;
+    h.values = d.mu_star;
+    h.colorbar_label = d.mu_label;
+    p.heatmap = h;
+    p.x.tick_values = d.x;
+    p.y.tick_values = d.series;
+    p.notes.push_back("grey: no value");
+  } else {
+    fig.row_heights = {380};
+    p.title = "μ*_Q against " + d.x_label;
+    p.y.label = d.mu_label;
+    const std::size_t rows = d.series.empty() ? std::min<std::size_t>(1, d.mu_star.size()) : d.mu_star.size();
+    for (std::size_t i = 0; i < rows; ++i) {
+      LineSeries s;
+      s.x = d.x;
+      s.y = d.mu_star[i];
+      s.y.resize(d.x.size(), NAN);
+      s.points = true;
+      s.color = series_color(i);
+      if (!d.series.empty() && i < d.series.size()) s.label = d.series_label + " = " + format_number(d.series[i], 4);
+      p.lines.push_back(s);
+    }
+    if (d.x.size() <= 12) p.x.tick_values = d.x;
+  }
+  fig.panels.push_back(p);
+  return fig;
+}
+
+}  // namespace nadir::plot
