@@ -25,5 +25,8 @@ Runner add_bisect_command(CLI::App& parent);
 Runner add_risk_command(CLI::App& parent);
 Runner add_stl_command(CLI::App& parent);
 Runner add_compare_command(CLI::App& parent);
+Runner add_worst_command(CLI::App& parent);
+Runner add_screen_command(CLI::App& parent);
+Runner add_merge_command(CLI::App& parent);
 
 }  // namespace nadir::app

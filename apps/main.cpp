@@ -28,6 +28,9 @@ int main(int argc, char** argv) {
   add(add_risk_command(app));
   add(add_stl_command(app));
   add(add_compare_command(app));
+  add(add_worst_command(app));
+  add(add_screen_command(app));
+  add(add_merge_command(app));
 
   try {
     app.parse(argc, argv);
