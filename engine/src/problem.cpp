@@ -160,9 +160,10 @@ Problem make_problem(const ProblemOptions& options) {
 
 std::unique_ptr<sim::ScenarioSource> make_validation_scenarios(const Problem& pb, long count) {
   sim::RandomScenarioOptions ro;
-  // A different Philox key word gives an independent stream: the validation scenarios share no
-  // counter/key pair with the Q scenarios of the run.
-  ro.seed = pb.options.seed ^ 0x9E3779B97F4A7C15ULL;
+  // Same key, another stream: a disjoint part of the Philox counter space, so the validation
+  // scenarios never coincide with scenarios of this run (or of any run with the same seed).
+  ro.seed = pb.options.seed;
+  ro.stream = sim::kStreamValidation;
   ro.hold_steps = pb.hold_steps;
   ro.active_channels = pb.channels;
   ro.channels = pb.build.model.channels();

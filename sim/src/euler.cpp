@@ -51,8 +51,13 @@ struct EulerSimulator::Sparse {
 
   static Sparse from_dense(const Eigen::MatrixXd& a) { return {static_cast<int>(a.rows()), detail::by_rows(a)}; }
 
-  // out and in are row-major lane blocks with the given stride; n active lanes.
+  // out and in are row-major lane blocks with the given stride; n active lanes. Lanes go in
+  // tiles of kTile held in registers across a row's entries (one load per entry and one store
+  // per row, instead of a load and a store of out per entry); the tail lanes take the same
+  // operations in the same order, so a lane's bits do not depend on where it sits in the block.
+  static constexpr int kTile = 16;
   void apply(const double* in, double* out, long stride, int n) const {
+    const int nt = n - n % kTile;
     for (int r = 0; r < rows; ++r) {
       double* o = out + r * stride;
       const int b = s.ptr[r], e = s.ptr[r + 1];
@@ -60,15 +65,25 @@ struct EulerSimulator::Sparse {
         std::fill(o, o + n, 0.0);
         continue;
       }
-      {
-        const double v = s.value[b];
-        const double* x = in + static_cast<long>(s.index[b]) * stride;
-        for (int l = 0; l < n; ++l) o[l] = v * x[l];
+      const double v0 = s.value[b];
+      const double* x0 = in + static_cast<long>(s.index[b]) * stride;
+      for (int l0 = 0; l0 < nt; l0 += kTile) {
+        double acc[kTile];
+        for (int t = 0; t < kTile; ++t) acc[t] = v0 * x0[l0 + t];
+        for (int j = b + 1; j < e; ++j) {
+          const double v = s.value[j];
+          const double* x = in + static_cast<long>(s.index[j]) * stride + l0;
+          for (int t = 0; t < kTile; ++t) acc[t] += v * x[t];
+        }
+        for (int t = 0; t < kTile; ++t) o[l0 + t] = acc[t];
       }
-      for (int j = b + 1; j < e; ++j) {
-        const double v = s.value[j];
-        const double* x = in + static_cast<long>(s.index[j]) * stride;
-        for (int l = 0; l < n; ++l) o[l] += v * x[l];
+      if (nt < n) {
+        for (int l = nt; l < n; ++l) o[l] = v0 * x0[l];
+        for (int j = b + 1; j < e; ++j) {
+          const double v = s.value[j];
+          const double* x = in + static_cast<long>(s.index[j]) * stride;
+          for (int l = nt; l < n; ++l) o[l] += v * x[l];
+        }
       }
     }
   }

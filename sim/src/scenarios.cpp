@@ -1,7 +1,11 @@
-// Scenario sources: counter-based random generation (Philox4x64-10), named profiles, and the
+// Scenario sources: counter-based random generation (Philox4x32-10), named profiles, and the
 // small helpers that map user flags (--hold, --buses) onto generator options. The recipe for the
 // random values is documented bit-exactly in docs/scenarios.md; keep the two in step.
 #include "nadir/sim/scenarios.hpp"
+
+#if defined(__AVX2__) || defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <charconv>
@@ -15,35 +19,27 @@
 namespace nadir::sim {
 namespace {
 
-// Philox4x64 constants (Random123, philox.h): round multipliers and Weyl key increments.
-constexpr std::uint64_t kPhiloxM0 = 0xD2E7470EE14C6C93ULL;
-constexpr std::uint64_t kPhiloxM1 = 0xCA5A826395121157ULL;
-constexpr std::uint64_t kPhiloxW0 = 0x9E3779B97F4A7C15ULL;
-constexpr std::uint64_t kPhiloxW1 = 0xBB67AE8584CAA73BULL;
+// Philox4x32 constants (Random123, philox.h): round multipliers and Weyl key increments.
+constexpr std::uint32_t kPhiloxM0 = 0xD2511F53u;
+constexpr std::uint32_t kPhiloxM1 = 0xCD9E8D57u;
+constexpr std::uint32_t kPhiloxW0 = 0x9E3779B9u;
+constexpr std::uint32_t kPhiloxW1 = 0xBB67AE85u;
 
-inline void mulhilo(std::uint64_t a, std::uint64_t b, std::uint64_t& hi, std::uint64_t& lo) {
-  const unsigned __int128 p = static_cast<unsigned __int128>(a) * b;
-  hi = static_cast<std::uint64_t>(p >> 64);
-  lo = static_cast<std::uint64_t>(p);
-}
-
-// Inlined into the fill loops; the public philox4x64_10 wraps it.
-inline void philox(std::uint64_t x0, std::uint64_t x1, std::uint64_t x2, std::uint64_t x3,
-                   std::uint64_t k0, std::uint64_t k1, std::uint64_t out[4]) {
-#pragma GCC unroll 10
+// One Philox4x32-10 block (the public philox4x32_10 and scenario_uniform wrap it).
+inline void philox(std::uint32_t x0, std::uint32_t x1, std::uint32_t x2, std::uint32_t x3,
+                   std::uint32_t k0, std::uint32_t k1, std::uint32_t out[4]) {
   for (int r = 0; r < 10; ++r) {
     if (r > 0) {
       k0 += kPhiloxW0;
       k1 += kPhiloxW1;
     }
-    std::uint64_t hi0, lo0, hi1, lo1;
-    mulhilo(kPhiloxM0, x0, hi0, lo0);
-    mulhilo(kPhiloxM1, x2, hi1, lo1);
-    const std::uint64_t y0 = hi1 ^ x1 ^ k0, y2 = hi0 ^ x3 ^ k1;
+    const std::uint64_t p0 = std::uint64_t{kPhiloxM0} * x0, p1 = std::uint64_t{kPhiloxM1} * x2;
+    const std::uint32_t y0 = static_cast<std::uint32_t>(p1 >> 32) ^ x1 ^ k0;
+    const std::uint32_t y2 = static_cast<std::uint32_t>(p0 >> 32) ^ x3 ^ k1;
     x0 = y0;
-    x1 = lo1;
+    x1 = static_cast<std::uint32_t>(p1);
     x2 = y2;
-    x3 = lo0;
+    x3 = static_cast<std::uint32_t>(p0);
   }
   out[0] = x0;
   out[1] = x1;
@@ -51,15 +47,108 @@ inline void philox(std::uint64_t x0, std::uint64_t x1, std::uint64_t x2, std::ui
   out[3] = x3;
 }
 
-// The top 53 bits m of a word give w = (m − 2^52)·2^−52: exact (|m − 2^52| ≤ 2^52), uniform on
-// the 2^53 points of [−1, 1) spaced 2^−52 apart.
-inline double word_to_w(std::uint64_t u) {
+// kLanes independent Philox4x32-10 blocks at once, counters (in0[q], in1[q], x2c, x3c), outputs
+// out[w][q]. The generator is on the Euler step's critical path (docs/scenarios.md, "Cost"). A
+// block is a chain of 10 dependent rounds, so the vector paths keep several vectors in flight:
+// each 32-bit word sits in a 64-bit lane, the 32×32→64 products are vpmuludq (which reads only
+// the low 32 bits of a lane, so the high bits left by the XORs never need clearing) and the high
+// half is a shift. Every path computes the same integers as the scalar philox(): exact, so the
+// numbers do not depend on the instruction set (tests/sim/test_scenarios.cpp checks it).
+constexpr int kLanes = 32;
+void philox_lanes(const std::uint32_t* __restrict in0, const std::uint32_t* __restrict in1,
+                  std::uint32_t x2c, std::uint32_t x3c, std::uint32_t k0, std::uint32_t k1,
+                  std::uint32_t (*__restrict out)[kLanes]) {
+#if defined(__AVX512F__)
+  constexpr int V = kLanes / 8;  // 8 blocks per 512-bit vector
+  const __m512i m0 = _mm512_set1_epi64(kPhiloxM0), m1 = _mm512_set1_epi64(kPhiloxM1);
+  __m512i x0[V], x1[V], x2[V], x3[V];
+  for (int h = 0; h < V; ++h) {
+    x0[h] = _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(in0 + 8 * h)));
+    x1[h] = _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(in1 + 8 * h)));
+    x2[h] = _mm512_set1_epi64(x2c);
+    x3[h] = _mm512_set1_epi64(x3c);
+  }
+  for (int r = 0; r < 10; ++r) {
+    if (r > 0) {
+      k0 += kPhiloxW0;
+      k1 += kPhiloxW1;
+    }
+    const __m512i K0 = _mm512_set1_epi64(k0), K1 = _mm512_set1_epi64(k1);
+    for (int h = 0; h < V; ++h) {
+      const __m512i p0 = _mm512_mul_epu32(x0[h], m0), p1 = _mm512_mul_epu32(x2[h], m1);
+      // 0x96: three-way XOR.
+      const __m512i y0 = _mm512_ternarylogic_epi64(_mm512_srli_epi64(p1, 32), x1[h], K0, 0x96);
+      const __m512i y2 = _mm512_ternarylogic_epi64(_mm512_srli_epi64(p0, 32), x3[h], K1, 0x96);
+      x1[h] = p1;
+      x3[h] = p0;
+      x0[h] = y0;
+      x2[h] = y2;
+    }
+  }
+  for (int h = 0; h < V; ++h) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[0] + 8 * h), _mm512_cvtepi64_epi32(x0[h]));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[1] + 8 * h), _mm512_cvtepi64_epi32(x1[h]));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[2] + 8 * h), _mm512_cvtepi64_epi32(x2[h]));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[3] + 8 * h), _mm512_cvtepi64_epi32(x3[h]));
+  }
+#elif defined(__AVX2__)
+  constexpr int V = kLanes / 4;  // 4 blocks per 256-bit vector
+  const __m256i m0 = _mm256_set1_epi64x(kPhiloxM0), m1 = _mm256_set1_epi64x(kPhiloxM1);
+  __m256i x0[V], x1[V], x2[V], x3[V];
+  for (int h = 0; h < V; ++h) {
+    x0[h] = _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in0 + 4 * h)));
+    x1[h] = _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in1 + 4 * h)));
+    x2[h] = _mm256_set1_epi64x(x2c);
+    x3[h] = _mm256_set1_epi64x(x3c);
+  }
+  for (int r = 0; r < 10; ++r) {
+    if (r > 0) {
+      k0 += kPhiloxW0;
+      k1 += kPhiloxW1;
+    }
+    const __m256i K0 = _mm256_set1_epi64x(k0), K1 = _mm256_set1_epi64x(k1);
+    for (int h = 0; h < V; ++h) {
+      const __m256i p0 = _mm256_mul_epu32(x0[h], m0), p1 = _mm256_mul_epu32(x2[h], m1);
+      const __m256i y0 = _mm256_xor_si256(_mm256_xor_si256(_mm256_srli_epi64(p1, 32), x1[h]), K0);
+      const __m256i y2 = _mm256_xor_si256(_mm256_xor_si256(_mm256_srli_epi64(p0, 32), x3[h]), K1);
+      x1[h] = p1;
+      x3[h] = p0;
+      x0[h] = y0;
+      x2[h] = y2;
+    }
+  }
+  alignas(32) std::uint64_t tmp[4];
+  const __m256i* words[4] = {x0, x1, x2, x3};
+  for (int w = 0; w < 4; ++w)
+    for (int h = 0; h < V; ++h) {
+      _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), words[w][h]);
+      for (int l = 0; l < 4; ++l) out[w][4 * h + l] = static_cast<std::uint32_t>(tmp[l]);
+    }
+#else
+  for (int q = 0; q < kLanes; ++q) {
+    std::uint32_t r[4];
+    philox(in0[q], in1[q], x2c, x3c, k0, k1, r);
+    for (int w = 0; w < 4; ++w) out[w][q] = r[w];
+  }
+#endif
+}
+
+// Two output words (hi, lo) → the top 53 bits m of hi·2³² + lo → w = (m − 2^52)·2^−52: exact
+// (|m − 2^52| ≤ 2^52), uniform on the 2^53 points of [−1, 1) spaced 2^−52 apart.
+inline double words_to_w(std::uint32_t hi, std::uint32_t lo) {
+  const std::uint64_t u = (std::uint64_t{hi} << 32) | lo;
   const std::int64_t m = static_cast<std::int64_t>(u >> 11) - (std::int64_t{1} << 52);
   return static_cast<double>(m) * 0x1p-52;
 }
 
-constexpr std::uint64_t kStreamScenarios = 0;  // counter word 3 of the random scenarios
-constexpr std::uint64_t kStreamProfile2 = 1;   // counter word 3 of scenario2's draws
+// Counter word 1: the channel pair ⌊c/2⌋ in bits 0–23, the stream in bits 24–31.
+constexpr int kPairBits = 24;
+inline std::uint32_t pair_word(std::uint64_t pair, std::uint64_t stream) {
+  return static_cast<std::uint32_t>((stream << kPairBits) | pair);
+}
+constexpr long kMaxChannels = 2L << kPairBits;   // pairs < 2^24
+constexpr long kMaxIntervals = 1L << 32;         // hold intervals j < 2^32 (counter word 0)
+
 
 std::string join_ints(std::span<const int> v) {
   std::string s;
@@ -107,24 +196,27 @@ void check_fill_args(const ScenarioSource& s, long i, long k0, long len, std::si
                             std::to_string(len * s.channels()));
 }
 
-// Channel groups g = c/4 (one Philox call each) and, per group, the active lanes as a bit mask.
-struct ChannelGroups {
-  std::vector<std::uint64_t> group;
+// Channel pairs p = ⌊c/2⌋ (one Philox block each) with at least one active channel, and per pair
+// the active halves as a bit mask (bit 0: channel 2p, bit 1: channel 2p + 1).
+struct ChannelPairs {
+  std::vector<std::uint32_t> word;  // counter word 1 of the pair (pair_word)
+  std::vector<int> first;           // channel 2p
   std::vector<unsigned> mask;
   bool all_active = true;
 
-  ChannelGroups(int channels, const std::vector<int>& active) {
-    std::vector<unsigned> m((channels + 3) / 4, 0u);
+  ChannelPairs(int channels, const std::vector<int>& active, std::uint32_t stream) {
+    std::vector<unsigned> m((channels + 1) / 2, 0u);
     if (active.empty()) {
-      for (int c = 0; c < channels; ++c) m[c / 4] |= 1u << (c % 4);
+      for (int c = 0; c < channels; ++c) m[c / 2] |= 1u << (c % 2);
     } else {
       all_active = static_cast<int>(active.size()) == channels;
-      for (int c : active) m[c / 4] |= 1u << (c % 4);
+      for (int c : active) m[c / 2] |= 1u << (c % 2);
     }
-    for (std::size_t g = 0; g < m.size(); ++g)
-      if (m[g]) {
-        group.push_back(g);
-        mask.push_back(m[g]);
+    for (std::size_t p = 0; p < m.size(); ++p)
+      if (m[p]) {
+        word.push_back(pair_word(p, stream));
+        first.push_back(static_cast<int>(2 * p));
+        mask.push_back(m[p]);
       }
   }
 };
@@ -132,8 +224,9 @@ struct ChannelGroups {
 class RandomSource final : public ScenarioSource {
  public:
   RandomSource(const RandomScenarioOptions& o, long count)
-      : seed_(o.seed), hold_(o.hold_steps), channels_(o.channels), steps_(o.steps),
-        count_(count), groups_(o.channels, o.active_channels) {}
+      : key0_(static_cast<std::uint32_t>(o.seed)), key1_(static_cast<std::uint32_t>(o.seed >> 32)),
+        hold_(o.hold_steps), channels_(o.channels), steps_(o.steps), count_(count),
+        pairs_(o.channels, o.active_channels, o.stream) {}
 
   long count() const override { return count_; }
   int channels() const override { return channels_; }
@@ -141,54 +234,67 @@ class RandomSource final : public ScenarioSource {
 
   void fill(long i, long k0, long len, std::span<double> out) const override {
     check_fill_args(*this, i, k0, len, out.size());
+    if (len == 0) return;
     const long nc = channels_;
     double* const base = out.data();
-    if (!groups_.all_active) std::fill(base, base + len * nc, 0.0);
-    // Walk the hold intervals j touched by [k0, k0 + len) without a division per step.
-    long j = k0 / hold_;
-    long pos = k0 - j * hold_;  // position of k0 inside its interval
-    long left = len;
-    double* row = base;
-    while (left > 0) {
-      const long run = std::min(left, hold_ - pos);
-      write_interval(static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(j), row);
-      // The rest of the hold interval repeats its first step.
-      for (long r = 1; r < run; ++r) std::copy(row, row + nc, row + r * nc);
-      row += run * nc;
-      left -= run;
-      ++j;
-      pos = 0;
+    if (!pairs_.all_active) std::fill(base, base + len * nc, 0.0);
+    const std::uint32_t x2 = static_cast<std::uint32_t>(static_cast<std::uint64_t>(i));
+    const std::uint32_t x3 = static_cast<std::uint32_t>(static_cast<std::uint64_t>(i) >> 32);
+    // The hold intervals j0 … j1 touched by [k0, k0 + len); interval j's values go to the row of
+    // its first step inside the range, then the rest of the interval repeats that row.
+    const long j0 = k0 / hold_, j1 = (k0 + len - 1) / hold_;
+    auto row_of = [&](long j) { return j == j0 ? 0 : j * hold_ - k0; };
+    // A Philox call takes whole intervals: R intervals × every active pair when the pairs fit in
+    // kLanes (ieee9: 6 intervals × 5 pairs), else one interval's pairs kLanes at a time.
+    const long np = static_cast<long>(pairs_.word.size());
+    const long R = np <= kLanes ? kLanes / np : 1;
+    alignas(64) std::uint32_t c0[kLanes] = {}, c1[kLanes] = {};  // unused lanes stay 0
+    alignas(64) std::uint32_t r[4][kLanes];
+    alignas(64) double d0[kLanes], d1[kLanes];
+    for (long jb = j0; jb <= j1; jb += R) {
+      const long nr = std::min(R, j1 - jb + 1);
+      for (long a0 = 0; a0 < np; a0 += kLanes) {
+        const long na = std::min<long>(np - a0, kLanes);
+        int q = 0;
+        for (long t = 0; t < nr; ++t)
+          for (long a = 0; a < na; ++a, ++q) {
+            c0[q] = static_cast<std::uint32_t>(jb + t);
+            c1[q] = pairs_.word[a0 + a];
+          }
+        philox_lanes(c0, c1, x2, x3, key0_, key1_, r);
+        for (int l = 0; l < kLanes; ++l) {  // vectorised: no branches, every lane
+          d0[l] = words_to_w(r[0][l], r[1][l]);
+          d1[l] = words_to_w(r[2][l], r[3][l]);
+        }
+        q = 0;
+        for (long t = 0; t < nr; ++t) {
+          double* row = base + row_of(jb + t) * nc;
+          for (long a = 0; a < na; ++a, ++q) {
+            const long p = a0 + a;
+            const unsigned msk = pairs_.mask[p];
+            double* dst = row + pairs_.first[p];
+            if (msk & 1u) dst[0] = d0[q];
+            if (msk & 2u) dst[1] = d1[q];
+          }
+        }
+      }
     }
-  }
-
- private:
-  // w of hold interval j on every active channel into row[0 … channels).
-  void write_interval(std::uint64_t i, std::uint64_t j, double* row) const {
-    const std::size_t ng = groups_.group.size();
-    for (std::size_t a = 0; a < ng; ++a) {
-      const std::uint64_t g = groups_.group[a];
-      std::uint64_t r[4];
-      philox(j, g, i, kStreamScenarios, seed_, 0, r);
-      double* dst = row + g * 4;
-      const unsigned msk = groups_.mask[a];
-      if (msk == 0xFu) {
-        dst[0] = word_to_w(r[0]);
-        dst[1] = word_to_w(r[1]);
-        dst[2] = word_to_w(r[2]);
-        dst[3] = word_to_w(r[3]);
-      } else {
-        for (int l = 0; l < 4; ++l)
-          if (msk & (1u << l)) dst[l] = word_to_w(r[l]);
+    if (hold_ > 1) {
+      for (long jj = j0; jj <= j1; ++jj) {
+        const long r0 = row_of(jj), r1 = std::min(len, (jj + 1) * hold_ - k0);
+        const double* src = base + r0 * nc;
+        for (long rr = r0 + 1; rr < r1; ++rr) std::copy(src, src + nc, base + rr * nc);
       }
     }
   }
 
-  std::uint64_t seed_;
+ private:
+  std::uint32_t key0_, key1_;  // the seed's low and high 32 bits
   long hold_;
   int channels_;
   long steps_;
   long count_;
-  ChannelGroups groups_;
+  ChannelPairs pairs_;
 };
 
 // First step k with k·Δt ≥ T, with the 1e-9 relative guard of METHOD.md §5 so that a time that
@@ -280,18 +386,23 @@ class ProfileSource final : public ScenarioSource {
 
 }  // namespace
 
-std::array<std::uint64_t, 4> philox4x64_10(std::array<std::uint64_t, 4> counter,
-                                           std::array<std::uint64_t, 2> key) {
-  std::array<std::uint64_t, 4> out{};
+std::array<std::uint32_t, 4> philox4x32_10(std::array<std::uint32_t, 4> counter,
+                                           std::array<std::uint32_t, 2> key) {
+  std::array<std::uint32_t, 4> out{};
   philox(counter[0], counter[1], counter[2], counter[3], key[0], key[1], out.data());
   return out;
 }
 
 double scenario_uniform(std::uint64_t seed, std::uint64_t i, std::uint64_t j, std::uint64_t c,
                         std::uint64_t stream) {
-  std::uint64_t r[4];
-  philox(j, c / 4, i, stream, seed, 0, r);
-  return word_to_w(r[c % 4]);
+  if (j >= static_cast<std::uint64_t>(kMaxIntervals) || c >= static_cast<std::uint64_t>(kMaxChannels) ||
+      stream > 0xFFu)
+    throw std::out_of_range("scenario_uniform: j < 2^32, c < 2^25 and stream < 256 are required");
+  std::uint32_t r[4];
+  philox(static_cast<std::uint32_t>(j), pair_word(c / 2, stream), static_cast<std::uint32_t>(i),
+         static_cast<std::uint32_t>(i >> 32), static_cast<std::uint32_t>(seed),
+         static_cast<std::uint32_t>(seed >> 32), r);
+  return c % 2 == 0 ? words_to_w(r[0], r[1]) : words_to_w(r[2], r[3]);
 }
 
 void RandomScenarioOptions::validate() const {
@@ -304,6 +415,16 @@ void RandomScenarioOptions::validate() const {
   if (hold_steps < 1)
     throw InputError("RandomScenarioOptions.hold_steps = " + std::to_string(hold_steps) +
                      ": must be ≥ 1; hint: hold_steps = hold / dt, see hold_steps_from_seconds");
+  if (channels > kMaxChannels)
+    throw InputError("RandomScenarioOptions.channels = " + std::to_string(channels) +
+                     ": the generator supports at most 2^25 channels (docs/scenarios.md)");
+  if ((steps - 1) / hold_steps >= kMaxIntervals)
+    throw InputError("RandomScenarioOptions.steps = " + std::to_string(steps) + " with hold_steps = " +
+                     std::to_string(hold_steps) +
+                     ": more than 2^32 hold intervals; hint: a shorter horizon or a longer hold");
+  if (stream > 0xFFu)
+    throw InputError("RandomScenarioOptions.stream = " + std::to_string(stream) +
+                     ": must be < 256 (8 bits of counter word 1, docs/scenarios.md)");
   validate_active(active_channels, channels, "RandomScenarioOptions");
 }
 

@@ -5,6 +5,8 @@
 
 #include "expect_error.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -31,20 +33,14 @@ std::vector<double> fill_all(const ScenarioSource& s, long i) {
   return v;
 }
 
-// Known-answer vectors of Random123 (kat_vectors, philox4x64 10).
+// Known-answer vectors of Random123 (tests/kat_vectors, philox4x32 10).
 TEST(Philox, MatchesRandom123KnownAnswers) {
-  EXPECT_EQ(philox4x64_10({0, 0, 0, 0}, {0, 0}),
-            (std::array<u64, 4>{0x16554d9eca36314cULL, 0xdb20fe9d672d0fdcULL,
-                                0xd7e772cee186176bULL, 0x7e68b68aec7ba23bULL}));
-  const u64 f = ~u64{0};
-  EXPECT_EQ(philox4x64_10({f, f, f, f}, {f, f}),
-            (std::array<u64, 4>{0x87b092c3013fe90bULL, 0x438c3c67be8d0224ULL,
-                                0x9cc7d7c69cd777b6ULL, 0xa09caebf594f0ba0ULL}));
-  EXPECT_EQ(philox4x64_10({0x243f6a8885a308d3ULL, 0x13198a2e03707344ULL, 0xa4093822299f31d0ULL,
-                           0x082efa98ec4e6c89ULL},
-                          {0x452821e638d01377ULL, 0xbe5466cf34e90c6cULL}),
-            (std::array<u64, 4>{0xa528f45403e61d95ULL, 0x38c72dbd566e9788ULL,
-                                0xa5a1610e72fd18b5ULL, 0x57bd43b5e52b7fe6ULL}));
+  using A4 = std::array<std::uint32_t, 4>;
+  EXPECT_EQ(philox4x32_10({0, 0, 0, 0}, {0, 0}), (A4{0x6627e8d5, 0xe169c58d, 0xbc57ac4c, 0x9b00dbd8}));
+  const std::uint32_t f = 0xffffffffu;
+  EXPECT_EQ(philox4x32_10({f, f, f, f}, {f, f}), (A4{0x408f276d, 0x41c83b0e, 0xa20bc7c6, 0x6d5451fd}));
+  EXPECT_EQ(philox4x32_10({0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344}, {0xa4093822, 0x299f31d0}),
+            (A4{0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1}));
 }
 
 // Reference values computed by the pure-Python recipe of docs/scenarios.md (independent of this
@@ -55,15 +51,15 @@ TEST(RandomScenarios, ReferenceValuesMatchTheDocumentedRecipeBitExactly) {
     double w;
   };
   const Ref refs[] = {
-      {1, 0, 0, 0, 0, 0x1.2dfa9d133c66ep-1},
-      {1, 0, 0, 1, 0, 0x1.1a7565f09bbe8p-2},
-      {1, 0, 0, 5, 0, -0x1.44b1b65eb3800p-9},
-      {1, 0, 1, 0, 0, -0x1.924aec2454ec0p-2},
-      {1, 1, 0, 0, 0, -0x1.e8ef53e8036a4p-1},
-      {42, 7, 123, 8, 0, 0x1.fcca5ba00c39ep-1},
-      {~u64{0}, (u64{1} << 40) + 3, 99999, 3, 0, -0x1.e3999ea076fecp-1},
-      {1, 0, 0, 2, 1, -0x1.2ba7a91eb147cp-2},
-      {1, 0, 1, 2, 1, 0x1.ba1bfdf2c2e80p-4},
+      {1, 0, 0, 0, 0, 0x1.8fa019c394282p-1},
+      {1, 0, 0, 1, 0, 0x1.5f222c0b615a8p-3},
+      {1, 0, 0, 5, 0, -0x1.fee259aa98cfcp-1},
+      {1, 0, 1, 0, 0, 0x1.6040a0defe2e4p-2},
+      {1, 1, 0, 0, 0, -0x1.e3e38fb6f5f68p-1},
+      {42, 7, 123, 8, 0, 0x1.43badf0d6ea9ep-1},
+      {~u64{0}, (u64{1} << 40) + 3, 99999, 3, 0, -0x1.a9045680814b0p-1},
+      {1, 0, 0, 2, 1, 0x1.c9925ab5090eep-1},
+      {1, 0, 1, 2, 1, -0x1.5323d7573ebc6p-1},
   };
   for (const auto& r : refs)
     EXPECT_EQ(scenario_uniform(r.seed, r.i, r.j, r.c, r.stream), r.w)
@@ -74,11 +70,11 @@ TEST(RandomScenarios, ReferenceValuesMatchTheDocumentedRecipeBitExactly) {
   o.steps = 3;
   auto src = make_random_scenarios(o, 2);
   const auto w0 = fill_all(*src, 0);
-  EXPECT_EQ(w0[0], 0x1.2dfa9d133c66ep-1);
-  EXPECT_EQ(w0[1], 0x1.1a7565f09bbe8p-2);
-  EXPECT_EQ(w0[5], -0x1.44b1b65eb3800p-9);
-  EXPECT_EQ(w0[9 + 0], -0x1.924aec2454ec0p-2);  // step 1 = hold interval 1
-  EXPECT_EQ(fill_all(*src, 1)[0], -0x1.e8ef53e8036a4p-1);
+  EXPECT_EQ(w0[0], 0x1.8fa019c394282p-1);
+  EXPECT_EQ(w0[1], 0x1.5f222c0b615a8p-3);
+  EXPECT_EQ(w0[5], -0x1.fee259aa98cfcp-1);
+  EXPECT_EQ(w0[9 + 0], 0x1.6040a0defe2e4p-2);  // step 1 = hold interval 1
+  EXPECT_EQ(fill_all(*src, 1)[0], -0x1.e3e38fb6f5f68p-1);
 }
 
 TEST(RandomScenarios, ValuesLieOnTheDyadicGridInMinusOneToOne) {
@@ -157,6 +153,35 @@ TEST(RandomScenarios, InactiveChannelsAreZeroAndActiveOnesKeepTheirValues) {
       const bool active = c == 0 || c == 2 || c == 6 || c == 8;
       EXPECT_EQ(s[k * 9 + c], active ? a[k * 9 + c] : 0.0) << "k " << k << " c " << c;
     }
+}
+
+// The vectorised fill (16 Philox blocks at a time over (interval, channel pair) items) against
+// the scalar recipe scenario_uniform, for windows that start and end anywhere, odd channel
+// counts, half-active pairs and holds of 1 and 3 steps.
+TEST(RandomScenarios, EveryFillWindowMatchesTheScalarRecipe) {
+  for (long hold : {1L, 3L}) {
+    for (const std::vector<int>& active : {std::vector<int>{}, std::vector<int>{1, 4, 5, 8}}) {
+      RandomScenarioOptions o;
+      o.seed = 0x123456789abcdefULL;
+      o.channels = 9;
+      o.steps = 100;
+      o.hold_steps = hold;
+      o.active_channels = active;
+      auto src = make_random_scenarios(o, 3);
+      std::vector<double> buf(100 * 9);
+      for (long k0 = 0; k0 < 100; k0 += 13)
+        for (long len : {1L, 2L, 15L, 16L, 17L, 87L}) {
+          if (k0 + len > 100) continue;
+          src->fill(2, k0, len, buf);
+          for (long k = k0; k < k0 + len; ++k)
+            for (int c = 0; c < 9; ++c) {
+              const bool on = active.empty() || std::count(active.begin(), active.end(), c) > 0;
+              ASSERT_EQ(buf[(k - k0) * 9 + c], on ? scenario_uniform(o.seed, 2, k / hold, c) : 0.0)
+                  << "hold " << hold << " k0 " << k0 << " len " << len << " k " << k << " c " << c;
+            }
+        }
+    }
+  }
 }
 
 // Uniform on [−1, 1): mean 0, E w² = 1/3, Var w² = 1/5 − 1/9 = 4/45, adjacent values

@@ -6,7 +6,7 @@
 // t_k = k·Δt, and scaled by μ (per unit of the case base) by the simulator. Three kinds:
 //   (a) counter-based random generation (make_random_scenarios): i.i.d. uniform on [−1, 1) per
 //       hold interval on the active channels, a pure function of (seed, i, hold interval, channel)
-//       computed with Philox4x64-10; the exact recipe is in docs/scenarios.md;
+//       computed with Philox4x32-10; the exact recipe is in docs/scenarios.md;
 //   (b) files (read_scenarios_file, write_scenarios_npy, write_scenarios_csv): `.npy` float64 of
 //       shape (Q, N, m+n) or CSV rows `scenario,step,w_0,…`;
 //   (c) named deterministic profiles (make_profile): `step`, and the paper's `scenario1` and
@@ -45,19 +45,25 @@ class ScenarioSource {
   virtual void fill(long i, long k0, long len, std::span<double> out) const = 0;
 };
 
+/// Streams: disjoint parts of the generator's counter space (docs/scenarios.md).
+inline constexpr std::uint32_t kStreamScenarios = 0;   ///< the Q scenarios of a run
+inline constexpr std::uint32_t kStreamProfile2 = 1;    ///< the draws of the `scenario2` profile
+inline constexpr std::uint32_t kStreamValidation = 2;  ///< `--validate`'s fresh scenarios
+
 /// Options of the counter-based random generator (METHOD.md §4).
 struct RandomScenarioOptions {
-  std::uint64_t seed = 1;           ///< Philox key word 0; any value
+  std::uint64_t seed = 1;           ///< Philox key (low, high 32 bits); any value
   long hold_steps = 1;              ///< h/Δt ≥ 1: w is constant over hold_steps steps
   std::vector<int> active_channels; ///< channel indices in [0, channels) that get values; empty = all
   int channels = 0;                 ///< m + n ≥ 1
   long steps = 0;                   ///< N ≥ 1
+  std::uint32_t stream = kStreamScenarios;  ///< counter-space part (< 256): 0 run, 2 validation
   /// Throws InputError naming the field, value, rule and a hint.
   void validate() const;
 };
 
-/// Random scenarios 0 … count−1: w^i_k[c] = U(seed, i, ⌊k / hold_steps⌋, c) on the active channels,
-/// 0 on the others, where U is the Philox4x64-10 value documented in docs/scenarios.md
+/// Random scenarios 0 … count−1: w^i_k[c] = U(seed, i, ⌊k / hold_steps⌋, c, stream) on the active channels,
+/// 0 on the others, where U is the Philox4x32-10 value documented in docs/scenarios.md
 /// (uniform on the grid {−1, −1 + 2⁻⁵², …, 1 − 2⁻⁵²}). Scenario i depends only on (seed, i, c,
 /// hold_steps), never on count, the thread count or the block sizes passed to fill(); a shorter
 /// horizon is a prefix of a longer one. Throws InputError when the options or count < 1 are bad.
@@ -66,13 +72,14 @@ std::unique_ptr<ScenarioSource> make_random_scenarios(const RandomScenarioOption
 
 /// The raw generator value U(seed, i, j, c) ∈ [−1, 1) for scenario i, hold interval j and channel c
 /// (docs/scenarios.md gives the recipe bit-exactly). Exposed for tests and for documentation.
+/// Requires j < 2^32, c < 2^25 and stream < 256 (std::out_of_range otherwise).
 double scenario_uniform(std::uint64_t seed, std::uint64_t i, std::uint64_t j, std::uint64_t c,
                         std::uint64_t stream = 0);
 
-/// Philox4x64-10 (Salmon, Moraes, Dror, Shaw, SC'11; the Random123 library): a bijection of the
-/// 4-word counter keyed by 2 words, 10 rounds. Matches Random123's known-answer vectors.
-std::array<std::uint64_t, 4> philox4x64_10(std::array<std::uint64_t, 4> counter,
-                                           std::array<std::uint64_t, 2> key);
+/// Philox4x32-10 (Salmon, Moraes, Dror, Shaw, SC'11; the Random123 library): a bijection of the
+/// 4-word (32-bit) counter keyed by 2 words, 10 rounds. Matches Random123's known-answer vectors.
+std::array<std::uint32_t, 4> philox4x32_10(std::array<std::uint32_t, 4> counter,
+                                           std::array<std::uint32_t, 2> key);
 
 /// Reads a scenario file: `.npy` (float64, C order, shape (Q, N, channels)) or anything else as
 /// CSV with rows `scenario,step,w_0,…,w_{channels−1}` (optional header line starting with
