@@ -12,6 +12,7 @@
 #include "nadir/engine/problem.hpp"
 #include "nadir/sim/error.hpp"
 #include "output.hpp"
+#include "plot_output.hpp"
 #include "problem_flags.hpp"
 #include "report.hpp"
 
@@ -24,7 +25,7 @@ struct SimulateFlags {
   double mu = 0.0;
   long scenario = 0;
   std::string profile;
-  std::string csv, json, write_scenarios;
+  std::string csv, json, write_scenarios, plot;
   bool quiet = false;
 };
 
@@ -85,6 +86,12 @@ int run_simulate(SimulateFlags& f, CLI::App* cmd) {
   const double rho = v.rho_lower;
 
   if (!f.csv.empty()) write_text_atomic(f.csv, trajectory_csv(pb, tr.trajectory));
+  if (!f.plot.empty()) {
+    std::string what = "random scenario " + std::to_string(f.scenario) + " (seed " + std::to_string(o.seed) + ")";
+    if (o.scenario_kind == engine::ScenarioKind::kProfile) what = "profile " + o.profile;
+    else if (o.scenario_kind == engine::ScenarioKind::kFile) what = "scenario " + std::to_string(f.scenario) + " of " + o.scenarios_file;
+    write_text_atomic(f.plot, plot::simulate_figure(response_data(pb, tr, f.mu, what)).svg());
+  }
 
   const auto& names = pb.program->subformula_names();
   if (!f.quiet && f.json != "-") {
@@ -136,6 +143,7 @@ Runner add_simulate_command(CLI::App& parent) {
   cmd->add_option("--profile", f->profile, "A named deterministic profile: step, scenario1, scenario2");
   cmd->add_option("--csv", f->csv, "Write the trajectory (t, f_<bus>, rocof_<bus>, zmax, w_<bus>) as CSV");
   cmd->add_option("--json", f->json, "Write the result as JSON to PATH, or - for stdout");
+  cmd->add_option("--plot", f->plot, "Write a figure (SVG): frequency with the spec's bands, RoCoF, zmax, w");
   cmd->add_option("--write-scenarios", f->write_scenarios, "Write the scenario used (.npy or .csv)");
   cmd->add_flag("--quiet", f->quiet, "No human summary");
   return [f, cmd] { return with_json_on_error("simulate", f->json, [&] { return run_simulate(*f, cmd); }); };
