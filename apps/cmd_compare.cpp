@@ -349,7 +349,7 @@ Runner add_compare_command(CLI::App& parent) {
   auto* cmd = parent.add_subcommand(
       "compare", "Discretisation study: Euler μ*_Q and trajectories at several Δt against the CVODE reference");
   auto f = std::make_shared<CompareFlags>();
-  f->problem.options.scenarios = 20;  // a study runs many bisections: a small default Q
+  f->problem.options.scenarios = 10;  // a study runs many threshold searches: a small default Q
   add_problem_flags(cmd, f->problem, true);
   // Flags of the shared set that a study sets itself, per run.
   for (const char* name : {"--dt", "--integrator", "--rtol", "--atol", "--allow-unstable"})

@@ -256,12 +256,14 @@ ThresholdRun cold_run(const Built& b, const CompareOptions& opt, const std::atom
 }
 
 // μ_i* of every scenario, warm: for scenario i, from the guess's grid point gallop (steps doubling
-// from ~0.2 % of the guess) until the threshold is bracketed, then bisect to adjacent grid points.
+// from `spread` × the guess, the expected relative distance to the answer, at least one grid step)
+// until the threshold is bracketed, then bisect to adjacent grid points. A good spread costs about
+// 2 + 2·log2(distance/first step) probes; the answer never depends on it.
 // Under interval feasibility this is the same grid point octasection finds: the largest feasible
 // j with j + 1 infeasible (or the top, μ_max, when that is feasible). All scenarios advance one
 // probe per round, so a round is one parallel batch of Q checks.
 ThresholdRun warm_run(const Built& b, const CompareOptions& opt, std::span<const double> guess,
-                      const std::atomic<bool>* stop) {
+                      double spread, const std::atomic<bool>* stop) {
   const auto t0 = Clock::now();
   const Checker& ch = *b.checker;
   const Grid grid = make_grid(opt.mu_max, opt.tol);
@@ -298,7 +300,8 @@ ThresholdRun warm_run(const Built& b, const CompareOptions& opt, std::span<const
     const double g = i < static_cast<long>(guess.size()) ? guess[i] : opt.mu_max;
     const long long j = std::isfinite(g) ? std::llround(g / grid.h) : grid.top;
     probe[i] = std::clamp<long long>(j, 1, grid.top);
-    up[i] = down[i] = std::max<long long>(1, probe[i] >> 9);
+    const double first = std::min(spread, 1.0) * static_cast<double>(probe[i]);
+    up[i] = down[i] = std::max<long long>(1, std::llround(first));
   }
   std::vector<sim::LaneJob> jobs;
   std::vector<long> who;
@@ -362,8 +365,8 @@ ThresholdRun warm_run(const Built& b, const CompareOptions& opt, std::span<const
 }
 
 ThresholdRun thresholds(const Built& b, const CompareOptions& opt, const std::vector<double>* guess,
-                        const std::atomic<bool>* stop) {
-  ThresholdRun r = guess && !guess->empty() ? warm_run(b, opt, *guess, stop) : cold_run(b, opt, stop);
+                        double spread, const std::atomic<bool>* stop) {
+  ThresholdRun r = guess && !guess->empty() ? warm_run(b, opt, *guess, spread, stop) : cold_run(b, opt, stop);
   if (b.pb->options.integrator == Integrator::kCvode) {
     r.rtol = b.pb->options.rtol;
     r.atol = b.pb->options.atol;
@@ -534,6 +537,7 @@ CompareSummary compare(const ProblemOptions& base_in, const CompareOptions& opt,
 
   // --- Euler at every Δt, largest first (each warm-started from the previous usable run).
   const ThresholdRun* last_euler = nullptr;
+  const ThresholdRun* prev_euler = nullptr;
   out.rows.reserve(dts.size());  // last_euler points into rows: no reallocation
   for (double dt : dts) {
     CompareRow row;
@@ -559,11 +563,19 @@ CompareSummary compare(const ProblemOptions& base_in, const CompareOptions& opt,
         if (fixed) guess = last_euler->mu_i;
         else guess.assign(static_cast<std::size_t>(out.Q), last_euler->median);  // other draws: a statistic only
       }
-      row.euler = thresholds(b, opt, last_euler ? &guess : nullptr, stop);
+      // First-order errors: the next row moves by about the last change (times Δt ratio ≤ 1).
+      double spread = 2e-3;
+      if (last_euler && prev_euler && last_euler->mu_star > 0.0)
+        spread = std::max(1e-4, std::fabs(last_euler->mu_star - prev_euler->mu_star) / last_euler->mu_star);
+      if (!fixed) spread = 0.05;  // other draws: the guess is only the previous median
+      row.euler = thresholds(b, opt, last_euler ? &guess : nullptr, spread, stop);
     }
     row.wall_seconds = seconds_since(t0);
     out.rows.push_back(std::move(row));
-    if (usable(out.rows.back().euler)) last_euler = &out.rows.back().euler;
+    if (usable(out.rows.back().euler)) {
+      prev_euler = last_euler;
+      last_euler = &out.rows.back().euler;
+    }
   }
 
   // --- The CVODE reference: every rtol, loosest first, sampled at the reference Δt.
@@ -577,6 +589,10 @@ CompareSummary compare(const ProblemOptions& base_in, const CompareOptions& opt,
         if (usable(row.euler)) guess_run = &row.euler;  // the finest usable Δt (rows run largest first)
     std::vector<double> guess;
     if (guess_run) guess = guess_run->mu_i;
+    // From Euler: its error at the finest Δt ≈ the change from the previous row (first order).
+    double spread = 1e-2;
+    if (last_euler && prev_euler && last_euler->mu_star > 0.0)
+      spread = std::max(1e-4, std::fabs(last_euler->mu_star - prev_euler->mu_star) / last_euler->mu_star);
     for (double rtol : rtols) {
       ReferencePoint p;
       if (stopped()) {
@@ -590,7 +606,7 @@ CompareSummary compare(const ProblemOptions& base_in, const CompareOptions& opt,
       say("cvode reference rtol " + num(rtol) + " dt " + num(out.reference_dt));
       const Built b = build(base, out.reference_dt, fixed ? out.hold : 0.0, Integrator::kCvode, rtol,
                             atol_for(rtol), held, true);
-      p.run = thresholds(b, opt, guess.empty() ? nullptr : &guess, stop);
+      p.run = thresholds(b, opt, guess.empty() ? nullptr : &guess, spread, stop);
       if (!out.reference.empty() && usable(out.reference.back().run) && usable(p.run)) {
         const ThresholdRun& prev = out.reference.back().run;
         p.rel_change_mu_star = rel(p.run.mu_star, prev.mu_star);
@@ -599,7 +615,10 @@ CompareSummary compare(const ProblemOptions& base_in, const CompareOptions& opt,
           if (prev.mu_i[i] > 0.0) mx = std::max(mx, std::fabs(p.run.mu_i[i] - prev.mu_i[i]) / prev.mu_i[i]);
         p.max_rel_change_mu_i = mx;
       }
-      if (usable(p.run)) guess = p.run.mu_i;
+      if (usable(p.run)) {
+        guess = p.run.mu_i;
+        spread = 1e-7;  // the next tolerance moves μ_i* by about CVODE's error: a few grid steps
+      }
       out.reference.push_back(std::move(p));
     }
   }
@@ -623,7 +642,11 @@ CompareSummary compare(const ProblemOptions& base_in, const CompareOptions& opt,
       std::vector<double> guess;
       if (usable(row.euler)) guess = row.euler.mu_i;
       else if (fixed && usable(ref)) guess = ref.mu_i;
-      row.cvode = thresholds(b, opt, guess.empty() ? nullptr : &guess, stop);
+      // Euler at the same Δt is off by its integration error, about the row's error to the reference.
+      double spread = 1e-2;
+      if (row.rel_err_mu_star) spread = std::max(1e-4, std::fabs(*row.rel_err_mu_star));
+      else if (usable(row.euler) && usable(ref)) spread = std::max(1e-4, std::fabs(row.euler.mu_star - ref.mu_star) / ref.mu_star);
+      row.cvode = thresholds(b, opt, guess.empty() ? nullptr : &guess, spread, stop);
     }
   }
 
