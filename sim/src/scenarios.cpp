@@ -47,18 +47,32 @@ inline void philox(std::uint32_t x0, std::uint32_t x1, std::uint32_t x2, std::ui
   out[3] = x3;
 }
 
-// kLanes independent Philox4x32-10 blocks at once, counters (in0[q], in1[q], x2c, x3c), outputs
-// out[w][q]. The generator is on the Euler step's critical path (docs/scenarios.md, "Cost"). A
-// block is a chain of 10 dependent rounds, so the vector paths keep several vectors in flight:
-// each 32-bit word sits in a 64-bit lane, the 32×32→64 products are vpmuludq (which reads only
-// the low 32 bits of a lane, so the high bits left by the XORs never need clearing) and the high
-// half is a shift. Every path computes the same integers as the scalar philox(): exact, so the
-// numbers do not depend on the instruction set (tests/sim/test_scenarios.cpp checks it).
+// Two output words (hi, lo) → the top 53 bits m of hi·2³² + lo → w = (m − 2^52)·2^−52: exact
+// (|m − 2^52| ≤ 2^52), uniform on the 2^53 points of [−1, 1) spaced 2^−52 apart.
+inline double words_to_w(std::uint32_t hi, std::uint32_t lo) {
+  const std::uint64_t u = (std::uint64_t{hi} << 32) | lo;
+  const std::int64_t m = static_cast<std::int64_t>(u >> 11) - (std::int64_t{1} << 52);
+  return static_cast<double>(m) * 0x1p-52;
+}
+
+// kLanes independent Philox4x32-10 blocks at once, counters (in0[q], in1[q], x2c, x3c), turned
+// into values: vals[2q] = w of words (0, 1) of block q (the even channel of its pair) and
+// vals[2q + 1] = w of words (2, 3) (the odd channel). The generator is on the Euler step's
+// critical path (docs/scenarios.md, "Cost"). A block is a chain of 10 dependent rounds, so the
+// vector paths keep several vectors in flight: each 32-bit word sits in a 64-bit lane, the
+// 32×32→64 products are vpmuludq (which reads only the low 32 bits of a lane, so the high bits
+// left by the XORs never need clearing) and the high half is a shift. Every path computes the
+// same integers as the scalar philox() and converts them exactly, so the numbers do not depend
+// on the instruction set (tests/sim/test_scenarios.cpp checks the scalar recipe bit for bit).
 constexpr int kLanes = 32;
-void philox_lanes(const std::uint32_t* __restrict in0, const std::uint32_t* __restrict in1,
-                  std::uint32_t x2c, std::uint32_t x3c, std::uint32_t k0, std::uint32_t k1,
-                  std::uint32_t (*__restrict out)[kLanes]) {
-#if defined(__AVX512F__)
+// GCC 12 warns "__Y is used uninitialized" inside its own avx512fintrin.h (the _mm512_undefined
+// idiom of the cvt/permute intrinsics); nothing here is uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+void philox_values(const std::uint32_t* __restrict in0, const std::uint32_t* __restrict in1,
+                   std::uint32_t x2c, std::uint32_t x3c, std::uint32_t k0, std::uint32_t k1,
+                   double* __restrict vals) {
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
   constexpr int V = kLanes / 8;  // 8 blocks per 512-bit vector
   const __m512i m0 = _mm512_set1_epi64(kPhiloxM0), m1 = _mm512_set1_epi64(kPhiloxM1);
   __m512i x0[V], x1[V], x2[V], x3[V];
@@ -85,11 +99,21 @@ void philox_lanes(const std::uint32_t* __restrict in0, const std::uint32_t* __re
       x2[h] = y2;
     }
   }
+  // words_to_w in vector form: u = hi·2³² + lo (the shift drops hi's stale upper half, the mask
+  // lo's), m = (u >> 11) − 2⁵², exact int64 → double, times 2⁻⁵²; then even/odd interleaved.
+  const __m512i low32 = _mm512_set1_epi64(0xFFFFFFFFLL), two52 = _mm512_set1_epi64(1LL << 52);
+  const __m512d scale = _mm512_set1_pd(0x1p-52);
+  const __m512i lo_idx = _mm512_set_epi64(11, 3, 10, 2, 9, 1, 8, 0);
+  const __m512i hi_idx = _mm512_set_epi64(15, 7, 14, 6, 13, 5, 12, 4);
+  auto to_w = [&](__m512i hi, __m512i lo) {
+    const __m512i u = _mm512_or_si512(_mm512_slli_epi64(hi, 32), _mm512_and_si512(lo, low32));
+    const __m512i m = _mm512_sub_epi64(_mm512_srli_epi64(u, 11), two52);
+    return _mm512_mul_pd(_mm512_cvtepi64_pd(m), scale);
+  };
   for (int h = 0; h < V; ++h) {
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[0] + 8 * h), _mm512_cvtepi64_epi32(x0[h]));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[1] + 8 * h), _mm512_cvtepi64_epi32(x1[h]));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[2] + 8 * h), _mm512_cvtepi64_epi32(x2[h]));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[3] + 8 * h), _mm512_cvtepi64_epi32(x3[h]));
+    const __m512d even = to_w(x0[h], x1[h]), odd = to_w(x2[h], x3[h]);
+    _mm512_storeu_pd(vals + 16 * h, _mm512_permutex2var_pd(even, lo_idx, odd));
+    _mm512_storeu_pd(vals + 16 * h + 8, _mm512_permutex2var_pd(even, hi_idx, odd));
   }
 #elif defined(__AVX2__)
   constexpr int V = kLanes / 4;  // 4 blocks per 256-bit vector
@@ -117,29 +141,28 @@ void philox_lanes(const std::uint32_t* __restrict in0, const std::uint32_t* __re
       x2[h] = y2;
     }
   }
-  alignas(32) std::uint64_t tmp[4];
-  const __m256i* words[4] = {x0, x1, x2, x3};
-  for (int w = 0; w < 4; ++w)
-    for (int h = 0; h < V; ++h) {
-      _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), words[w][h]);
-      for (int l = 0; l < 4; ++l) out[w][4 * h + l] = static_cast<std::uint32_t>(tmp[l]);
+  alignas(32) std::uint64_t w0[4], w1[4], w2[4], w3[4];
+  for (int h = 0; h < V; ++h) {
+    _mm256_store_si256(reinterpret_cast<__m256i*>(w0), x0[h]);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(w1), x1[h]);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(w2), x2[h]);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(w3), x3[h]);
+    for (int l = 0; l < 4; ++l) {
+      const int q = 4 * h + l;
+      vals[2 * q] = words_to_w(static_cast<std::uint32_t>(w0[l]), static_cast<std::uint32_t>(w1[l]));
+      vals[2 * q + 1] = words_to_w(static_cast<std::uint32_t>(w2[l]), static_cast<std::uint32_t>(w3[l]));
     }
+  }
 #else
   for (int q = 0; q < kLanes; ++q) {
     std::uint32_t r[4];
     philox(in0[q], in1[q], x2c, x3c, k0, k1, r);
-    for (int w = 0; w < 4; ++w) out[w][q] = r[w];
+    vals[2 * q] = words_to_w(r[0], r[1]);
+    vals[2 * q + 1] = words_to_w(r[2], r[3]);
   }
 #endif
 }
-
-// Two output words (hi, lo) → the top 53 bits m of hi·2³² + lo → w = (m − 2^52)·2^−52: exact
-// (|m − 2^52| ≤ 2^52), uniform on the 2^53 points of [−1, 1) spaced 2^−52 apart.
-inline double words_to_w(std::uint32_t hi, std::uint32_t lo) {
-  const std::uint64_t u = (std::uint64_t{hi} << 32) | lo;
-  const std::int64_t m = static_cast<std::int64_t>(u >> 11) - (std::int64_t{1} << 52);
-  return static_cast<double>(m) * 0x1p-52;
-}
+#pragma GCC diagnostic pop
 
 // Counter word 1: the channel pair ⌊c/2⌋ in bits 0–23, the stream in bits 24–31.
 constexpr int kPairBits = 24;
@@ -203,6 +226,8 @@ struct ChannelPairs {
   std::vector<int> first;           // channel 2p
   std::vector<unsigned> mask;
   bool all_active = true;
+  // Active channel c and its slot 2·a + c mod 2 in the values of a row (a: its pair's position).
+  std::vector<std::pair<int, int>> slots;
 
   ChannelPairs(int channels, const std::vector<int>& active, std::uint32_t stream) {
     std::vector<unsigned> m((channels + 1) / 2, 0u);
@@ -214,9 +239,12 @@ struct ChannelPairs {
     }
     for (std::size_t p = 0; p < m.size(); ++p)
       if (m[p]) {
+        const int a = static_cast<int>(word.size());
         word.push_back(pair_word(p, stream));
         first.push_back(static_cast<int>(2 * p));
         mask.push_back(m[p]);
+        for (int h = 0; h < 2; ++h)
+          if (m[p] & (1u << h)) slots.emplace_back(static_cast<int>(2 * p) + h, 2 * a + h);
       }
   }
 };
@@ -226,7 +254,17 @@ class RandomSource final : public ScenarioSource {
   RandomSource(const RandomScenarioOptions& o, long count)
       : key0_(static_cast<std::uint32_t>(o.seed)), key1_(static_cast<std::uint32_t>(o.seed >> 32)),
         hold_(o.hold_steps), channels_(o.channels), steps_(o.steps), count_(count),
-        pairs_(o.channels, o.active_channels, o.stream) {}
+        pairs_(o.channels, o.active_channels, o.stream) {
+    // When every active pair fits in one Philox call, a call takes R whole intervals: lane q is
+    // pair q mod np of interval jb + ⌊q/np⌋ (ieee9: 6 intervals × 5 pairs, 2 lanes unused).
+    const long np = static_cast<long>(pairs_.word.size());
+    rows_per_call_ = np <= kLanes ? kLanes / np : 0;
+    for (int q = 0; q < kLanes; ++q) {
+      const bool used = rows_per_call_ > 0 && q < rows_per_call_ * np;
+      row_of_lane_[q] = used ? static_cast<std::uint32_t>(q / np) : 0u;
+      pair_of_lane_[q] = used ? pairs_.word[q % np] : 0u;
+    }
+  }
 
   long count() const override { return count_; }
   int channels() const override { return channels_; }
@@ -244,37 +282,43 @@ class RandomSource final : public ScenarioSource {
     // its first step inside the range, then the rest of the interval repeats that row.
     const long j0 = k0 / hold_, j1 = (k0 + len - 1) / hold_;
     auto row_of = [&](long j) { return j == j0 ? 0 : j * hold_ - k0; };
-    // A Philox call takes whole intervals: R intervals × every active pair when the pairs fit in
-    // kLanes (ieee9: 6 intervals × 5 pairs), else one interval's pairs kLanes at a time.
     const long np = static_cast<long>(pairs_.word.size());
-    const long R = np <= kLanes ? kLanes / np : 1;
-    alignas(64) std::uint32_t c0[kLanes] = {}, c1[kLanes] = {};  // unused lanes stay 0
-    alignas(64) std::uint32_t r[4][kLanes];
-    alignas(64) double d0[kLanes], d1[kLanes];
-    for (long jb = j0; jb <= j1; jb += R) {
-      const long nr = std::min(R, j1 - jb + 1);
-      for (long a0 = 0; a0 < np; a0 += kLanes) {
-        const long na = std::min<long>(np - a0, kLanes);
-        int q = 0;
-        for (long t = 0; t < nr; ++t)
-          for (long a = 0; a < na; ++a, ++q) {
-            c0[q] = static_cast<std::uint32_t>(jb + t);
-            c1[q] = pairs_.word[a0 + a];
+    alignas(64) std::uint32_t c0[kLanes], c1[kLanes];
+    alignas(64) double vals[2 * kLanes];
+    // A row's values: vals[2a + h] is channel first[a] + h; when every channel is active that is
+    // channel 2a + h itself, so the row is a plain copy.
+    auto write_row = [&](double* row, const double* v) {
+      if (pairs_.all_active) {
+        std::copy(v, v + nc, row);
+      } else {
+        for (const auto& [c, slot] : pairs_.slots) row[c] = v[slot];
+      }
+    };
+    if (rows_per_call_ > 0) {
+      const long R = rows_per_call_;
+      for (long jb = j0; jb <= j1; jb += R) {
+        for (int q = 0; q < kLanes; ++q) c0[q] = static_cast<std::uint32_t>(jb) + row_of_lane_[q];
+        philox_values(c0, pair_of_lane_, x2, x3, key0_, key1_, vals);
+        const long nr = std::min(R, j1 - jb + 1);
+        for (long t = 0; t < nr; ++t) write_row(base + row_of(jb + t) * nc, vals + 2 * t * np);
+      }
+    } else {
+      // More than kLanes active pairs (over 64 channels): one interval at a time, kLanes pairs
+      // per call.
+      for (long j = j0; j <= j1; ++j) {
+        double* row = base + row_of(j) * nc;
+        for (long a0 = 0; a0 < np; a0 += kLanes) {
+          const int na = static_cast<int>(std::min<long>(np - a0, kLanes));
+          for (int q = 0; q < kLanes; ++q) {
+            c0[q] = static_cast<std::uint32_t>(j);
+            c1[q] = q < na ? pairs_.word[a0 + q] : 0u;
           }
-        philox_lanes(c0, c1, x2, x3, key0_, key1_, r);
-        for (int l = 0; l < kLanes; ++l) {  // vectorised: no branches, every lane
-          d0[l] = words_to_w(r[0][l], r[1][l]);
-          d1[l] = words_to_w(r[2][l], r[3][l]);
-        }
-        q = 0;
-        for (long t = 0; t < nr; ++t) {
-          double* row = base + row_of(jb + t) * nc;
-          for (long a = 0; a < na; ++a, ++q) {
-            const long p = a0 + a;
-            const unsigned msk = pairs_.mask[p];
-            double* dst = row + pairs_.first[p];
-            if (msk & 1u) dst[0] = d0[q];
-            if (msk & 2u) dst[1] = d1[q];
+          philox_values(c0, c1, x2, x3, key0_, key1_, vals);
+          for (int a = 0; a < na; ++a) {
+            const unsigned msk = pairs_.mask[a0 + a];
+            double* dst = row + pairs_.first[a0 + a];
+            if (msk & 1u) dst[0] = vals[2 * a];
+            if (msk & 2u) dst[1] = vals[2 * a + 1];
           }
         }
       }
@@ -295,6 +339,9 @@ class RandomSource final : public ScenarioSource {
   long steps_;
   long count_;
   ChannelPairs pairs_;
+  long rows_per_call_ = 0;  // R (0: more pairs than kLanes)
+  alignas(64) std::uint32_t row_of_lane_[kLanes];
+  alignas(64) std::uint32_t pair_of_lane_[kLanes];
 };
 
 // First step k with k·Δt ≥ T, with the 1e-9 relative guard of METHOD.md §5 so that a time that
