@@ -130,8 +130,12 @@ TEST(Agreement, MonitorEqualsBruteForceAndItsIntervalAlwaysContainsTheValue) {
         ASSERT_LE(mon.lower(l), v) << "push " << k << " lane " << l << "\n" << print(c.spec) << c.program.describe();
         ASSERT_GE(mon.upper(l), v) << "push " << k << " lane " << l << "\n" << print(c.spec) << c.program.describe();
         for (double eps : {-0.5, 0.0, 0.25}) {
-          if (mon.lower(l) >= eps) ASSERT_GE(v, eps);
-          if (mon.upper(l) < eps) ASSERT_LT(v, eps);
+          if (mon.lower(l) >= eps) {
+            ASSERT_GE(v, eps);
+          }
+          if (mon.upper(l) < eps) {
+            ASSERT_LT(v, eps);
+          }
         }
         if (k + 1 < n && mon.lower(l) == mon.upper(l)) ++early;
         if (prefix_checks && l == 0) {

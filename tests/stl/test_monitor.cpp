@@ -20,6 +20,9 @@
 namespace {
 std::atomic<long> g_allocations{0};
 }
+// Counts allocations (the monitor must not allocate per push). GCC 12 flags the free() below as
+// "mismatched" with operator new although this replacement allocates with malloc itself.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -64,7 +67,9 @@ TEST(Monitor, NadirViolationAtThreeSecondsDecidesTheRunImmediately) {
       for (int l = 0; l < B; ++l) blk.set(g, l, 50.0);
     if (k == 30) blk.set(1, 2, 49.0);  // lane 2, generator 1: 49.0 Hz at 3 s
     mon.push(blk.data.data(), B, B);
-    if (k < 30) EXPECT_FALSE(mon.decided(2, 0.0)) << k;
+    if (k < 30) {
+      EXPECT_FALSE(mon.decided(2, 0.0)) << k;
+    }
   }
   EXPECT_TRUE(mon.decided(2, 0.0));
   EXPECT_LT(mon.upper(2), 0.0);
