@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Sanitizer stages of CI (docs/reliability.md), called by scripts/test.sh after the Release suite.
+#   asan: AddressSanitizer + UndefinedBehaviorSanitizer (-O1, assertions on) build of the `nadir`
+#         binary and the test programs; runs every test labelled `unit` and the fuzz tests.
+#   tsan: ThreadSanitizer (-O1) build of the sim and engine unit-test programs; runs the tests
+#         that exercise the parallel simulator and engines (oneTBB workers), chosen by name.
+# Any sanitizer report fails the stage: reports abort (halt_on_error, no recovery from UBSan),
+# leaks change the exit code, and the CLI tests compare exit codes, so a report in a `nadir`
+# child process fails its test too.
+# Usage: bash scripts/sanitize.sh [asan|tsan|all]   (NADIR_JOBS overrides the parallelism)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+JOBS="${NADIR_JOBS:-$(nproc)}"
+STAGE="${1:-all}"
+
+# Debug build type with -O1: assertions (Eigen's bounds checks included) stay on, and -O1 keeps
+# the sanitized test suite fast enough for CI. No benchmarks.
+common=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" -DNADIR_BUILD_BENCH=OFF)
+
+stage_time() { echo "== $1: $(( $(date +%s) - $2 )) s"; }
+
+run_asan() {
+  local t0; t0=$(date +%s)
+  cmake -S . -B build-asan "${common[@]}" -DNADIR_SANITIZE=address,undefined \
+        "-DCMAKE_CXX_FLAGS=-fno-sanitize-recover=all"
+  cmake --build build-asan -j"$JOBS" --target nadir nadir_stl_tests nadir_sim_tests nadir_engine_tests \
+        nadir_apps_tests nadir_plot_tests nadir_stl_slow nadir_sim_slow
+  stage_time "asan build" "$t0"; t0=$(date +%s)
+  ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1" \
+  UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
+    ctest --test-dir build-asan -L unit --output-on-failure -j"$JOBS" --timeout 900
+  stage_time "asan tests (label unit)" "$t0"; t0=$(date +%s)
+  # The fuzz tests of the readers (label slow) under the sanitizers too: 10^5 inputs each.
+  ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
+    ctest --test-dir build-asan -L slow -R '^Fuzz' --output-on-failure -j"$JOBS" --timeout 1200
+  stage_time "asan fuzz tests" "$t0"
+}
+
+# Tests that run oneTBB workers in the simulator and engines: the batched Euler simulator, CVODE
+# instances on several threads, concurrent scenario fills, the bisection (parallel checks and
+# refinements), and the thread-count independence of compare and screen, plus the edge cases
+# (a diverging lane among healthy ones).
+TSAN_TESTS='^(EulerSimulator\.|CvodeIntegrator\.RunsAreDeterministic|RandomScenarios\.Concurrent|Bisect\.|CompareStudy\.ResultsDoNotDepend|Screen\.RowsDoNotDepend|EdgeCases\.(Identical|Diverging))'
+
+run_tsan() {
+  local t0; t0=$(date +%s)
+  cmake -S . -B build-tsan "${common[@]}" -DNADIR_SANITIZE=thread
+  cmake --build build-tsan -j"$JOBS" --target nadir_sim_tests nadir_engine_tests
+  stage_time "tsan build" "$t0"; t0=$(date +%s)
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp" \
+    ctest --test-dir build-tsan -R "$TSAN_TESTS" --output-on-failure -j"$JOBS" --timeout 900
+  stage_time "tsan tests" "$t0"
+}
+
+case "$STAGE" in
+  asan) run_asan ;;
+  tsan) run_tsan ;;
+  all) run_asan; run_tsan ;;
+  *) echo "usage: $0 [asan|tsan|all]" >&2; exit 2 ;;
+esac
