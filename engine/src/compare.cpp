@@ -626,6 +626,7 @@ CompareSummary compare(const ProblemOptions& base_in, const CompareOptions& opt,
 
   // --- CVODE on each row's own grid (kFollowsDt: its own process; kFixed: on request).
   if (!fixed || opt.cvode_each_dt) {
+    const ThresholdRun* last_cvode = nullptr;
     for (auto& row : out.rows) {
       if (stopped()) {
         row.cvode = ThresholdRun{};
@@ -634,19 +635,26 @@ CompareSummary compare(const ProblemOptions& base_in, const CompareOptions& opt,
       }
       if (row.dt == out.reference_dt) {  // the same problem as the reference: reuse it
         row.cvode = ref;
+        if (usable(ref)) last_cvode = &*row.cvode;
         continue;
       }
       say("cvode dt " + num(row.dt));
       const Built b = build(base, row.dt, fixed ? out.hold : 0.0, Integrator::kCvode, rtol_ref,
                             atol_for(rtol_ref), held, true);
       std::vector<double> guess;
-      if (usable(row.euler)) guess = row.euler.mu_i;
-      else if (fixed && usable(ref)) guess = ref.mu_i;
       // Euler at the same Δt is off by its integration error, about the row's error to the reference.
       double spread = 1e-2;
-      if (row.rel_err_mu_star) spread = std::max(1e-4, std::fabs(*row.rel_err_mu_star));
-      else if (usable(row.euler) && usable(ref)) spread = std::max(1e-4, std::fabs(row.euler.mu_star - ref.mu_star) / ref.mu_star);
+      if (usable(row.euler)) {
+        guess = row.euler.mu_i;
+        if (usable(ref)) spread = std::max(1e-4, std::fabs(row.euler.mu_star - ref.mu_star) / ref.mu_star);
+      } else if (fixed && usable(ref)) {
+        guess = ref.mu_i;  // unstable Euler: the reference on the same scenarios
+      } else if (!fixed && last_cvode) {
+        guess.assign(static_cast<std::size_t>(out.Q), last_cvode->median);  // other draws: a statistic
+        spread = 0.05;
+      }
       row.cvode = thresholds(b, opt, guess.empty() ? nullptr : &guess, spread, stop);
+      if (usable(*row.cvode)) last_cvode = &*row.cvode;
     }
   }
 

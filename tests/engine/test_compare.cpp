@@ -3,6 +3,7 @@
 // No number here depends on the random draws: every assertion compares the study with itself,
 // with an independent computation on the same scenarios (bisect's octasection) or with theory.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <vector>
 
@@ -318,6 +319,24 @@ TEST(CompareStudy, UnstableStepsAreReportedWithTheirLimitAndCvodeStillAnswers) {
   EXPECT_NE(s.rows[1].euler.status, RunStatus::kUnstable);
   EXPECT_TRUE(s.reference.back().run.status == RunStatus::kOk ||
               s.reference.back().run.status == RunStatus::kNotBinding);
+}
+
+TEST(CompareStudy, AStopRequestEndsTheStudyAsInterruptedWithoutAnswers) {
+  CompareOptions c;
+  c.dt_list = {0.5, 0.25};
+  c.rtol_list = {1e-6, 1e-8};
+  const std::atomic<bool> stop{true};
+  const CompareSummary s = compare(tiny("smib", 10.0, 2), c, &stop);
+  EXPECT_EQ(s.status, CompareStatus::kInterrupted);
+  ASSERT_EQ(s.rows.size(), 2u);
+  for (const auto& row : s.rows) {
+    EXPECT_EQ(row.euler.status, RunStatus::kInterrupted);
+    EXPECT_FALSE(row.rel_err_mu_star.has_value());
+    EXPECT_FALSE(row.err_f.has_value());
+  }
+  ASSERT_EQ(s.reference.size(), 2u);
+  for (const auto& p : s.reference) EXPECT_EQ(p.run.status, RunStatus::kInterrupted);
+  EXPECT_FALSE(s.largest_dt_within.has_value());
 }
 
 TEST(CompareStudy, AStepThatDoesNotDivideTheHoldIsRefusedNamingBoth) {
