@@ -372,7 +372,15 @@ Runner add_screen_command(CLI::App& parent) {
                   "I/N: screen only points p with p mod N = I (0-based); default from SLURM_ARRAY_TASK_ID/COUNT");
   cmd->add_flag("--resume", f->resume, "Keep the rows already in --out (same configuration) and compute the rest");
   cmd->add_flag("--overwrite", f->overwrite, "Start again although --out exists");
-  return [f, cmd] { return with_json_on_error("screen", f->json, [&] { return run_screen(*f, cmd); }); };
+  return [f, cmd] {
+    // An error report goes where this shard's JSON would (the shard itself may be the error).
+    std::string json = f->json, origin;
+    try {
+      json = shard_path(f->json, resolve_shard(f->shard, origin));
+    } catch (const CLI::Error&) {
+    }
+    return with_json_on_error("screen", json, [&] { return run_screen(*f, cmd); });
+  };
 }
 
 }  // namespace nadir::app
