@@ -280,14 +280,40 @@ std::string series_path(const LineSeries& s, const Mapper& mx, const Mapper& my,
     k_hi = k_lo;
     while (k_hi + 1 < n && s.x_at(k_hi) <= mx.hi) ++k_hi;
   }
-  const bool decimate = monotone && !s.step && (k_hi - k_lo + 1) > 4 * static_cast<long>(plot_w);
+  // A step function with far more steps than pixel columns looks like its per-column extremes
+  // joined, so it is decimated like a line.
+  const bool decimate = monotone && (k_hi - k_lo + 1) > 4 * static_cast<long>(plot_w);
+  const bool stepping = s.step && !decimate;
   bool pen_up = true;
   double prev_py = 0.0;
+  // Steps: points repeating the previous value lie on the horizontal already drawn; only the last
+  // one of such a run is needed, to end the line (`pending`).
+  double run_y = 0.0, pend_px = 0.0;
+  bool pending = false;
+  auto end_run = [&] {
+    if (pending) d += "L" + coord(pend_px) + " " + coord(prev_py);
+    pending = false;
+  };
+  // Horizontal runs at pixel resolution (a constant signal, a settled response): a point at the
+  // same y as the two before it replaces the middle one, which adds nothing to the picture.
+  std::size_t last_pos = 0;
+  std::string y_last;
+  int run_points = 0;
   auto emit = [&](double px, double py) {
-    if (s.step && !pen_up) {
+    pending = false;
+    if (stepping && !pen_up) {
       d += "L" + coord(px) + " " + coord(prev_py);
     }
-    d += (pen_up ? "M" : "L") + coord(px) + " " + coord(py);
+    const std::string ys = coord(py);
+    if (!stepping && !pen_up && ys == y_last) {
+      if (run_points >= 2) d.resize(last_pos);
+      else ++run_points;
+    } else {
+      run_points = 1;
+    }
+    last_pos = d.size();
+    d += (pen_up ? "M" : "L") + coord(px) + " " + ys;
+    y_last = ys;
     pen_up = false;
     prev_py = py;
   };
@@ -311,11 +337,18 @@ std::string series_path(const LineSeries& s, const Mapper& mx, const Mapper& my,
     const double x = s.x_at(k), y = s.y[static_cast<std::size_t>(k)];
     if (!mx.usable(x) || !my.usable(y)) {
       if (decimate) flush();
+      end_run();
       pen_up = true;
       continue;
     }
     if (!decimate) {
+      if (stepping && !pen_up && y == run_y) {
+        pending = true;
+        pend_px = mx(x);
+        continue;
+      }
       emit(mx(x), my(y));
+      run_y = y;
       continue;
     }
     const long c = static_cast<long>(std::floor(mx(x)));
@@ -331,6 +364,7 @@ std::string series_path(const LineSeries& s, const Mapper& mx, const Mapper& my,
     if (y > s.y[static_cast<std::size_t>(i_max)]) i_max = k;
   }
   if (decimate) flush();
+  end_run();
   return d;
 }
 
@@ -390,7 +424,7 @@ void render_panel(Writer& w, const Panel& p, const Cell& c, int index) {
 
   const Range xr = x_range(p);
   const Range yr = y_range(p, xr);
-  const int y_max_ticks = std::min(p.y.max_ticks, std::max(2, static_cast<int>(plot_h / 30)));
+  const int y_max_ticks = std::min(p.y.max_ticks, std::max(2, static_cast<int>(plot_h / 24)));
   const std::vector<Tick> yt = axis_ticks(p.y, yr, y_max_ticks);
   double ylab_w = 0;
   for (const auto& t : yt) ylab_w = std::max(ylab_w, text_width(t.label, kTickFont));
@@ -578,7 +612,7 @@ void render_panel(Writer& w, const Panel& p, const Cell& c, int index) {
     }
     if (!p.heatmap->colorbar_label.empty()) {
       const double lx = bx + 20 + cw + 12, ly = top + plot_h / 2;
-      const std::string tr = "transform=\"rotate(90 " + coord(lx) + " " + coord(ly) + ")\"";
+      const std::string tr = "transform=\"rotate(-90 " + coord(lx) + " " + coord(ly) + ")\"";
       w.text(lx, ly, p.heatmap->colorbar_label, kLabelFont, "middle", "axis-label", tr.c_str());
     }
     w.o << "</g>\n";
@@ -592,7 +626,8 @@ std::string Figure::svg() const {
   Writer w;
   const double W = width;
   const double text_w = W - 40;
-  std::vector<std::string> title_lines = wrap(title, text_w, 17);
+  // Bold glyphs are about 8 % wider than the regular estimate.
+  std::vector<std::string> title_lines = wrap(title, text_w, 16 * 1.08);
   std::vector<std::string> sub_lines;
   for (const auto& s : subtitle)
     for (auto& l : wrap(s, text_w, 12)) sub_lines.push_back(l);
@@ -623,7 +658,7 @@ std::string Figure::svg() const {
   double ty = 8;
   for (const auto& l : title_lines) {
     ty += 22;
-    w.text(W / 2, ty - 4, l, 17, "middle", "figure-title", "font-weight=\"bold\"");
+    w.text(W / 2, ty - 4, l, 16, "middle", "figure-title", "font-weight=\"bold\"");
   }
   for (const auto& l : sub_lines) {
     ty += 16;

@@ -98,6 +98,7 @@ void add_tightest(Panel& p, const ResponseData& d, const std::string& signal) {
       break;
     }
   if (!req || !(d.dt > 0.0)) return;
+  if ((p.x.min && t.time < *p.x.min) || (p.x.max && t.time > *p.x.max)) return;  // not in this panel
   const long k = std::lround(t.time / d.dt);
   double y = NAN;
   if (signal == "zmax") {
@@ -158,6 +159,20 @@ int add_response_panels(Figure& fig, const ResponseData& d, int row) {
   // RoCoF over a few times its window (the inertial response), else the main range.
   const double rw = window_end(d.envelope, "rocof");
   const double r_end = rw > 0.0 ? std::min(horizon, std::max(4.0 * rw, 20.0 * d.dt)) : main_end;
+  // The disturbance over the main range when it changes seldom enough to be seen there (a
+  // profile, a long hold), else over the RoCoF range next to the RoCoF panel (white noise).
+  const long n_main = std::min<long>(d.w.empty() ? 0 : static_cast<long>(d.w[0].size()),
+                                     d.dt > 0.0 ? std::lround(main_end / d.dt) : 0);
+  long changes = 0;
+  for (long k = 1; k < n_main; ++k)
+    for (const auto& w : d.w)
+      if (k < static_cast<long>(w.size()) && w[k] != w[k - 1]) {
+        ++changes;
+        break;
+      }
+  const bool dense = changes > 150;
+  const double w_end = dense ? r_end : main_end;
+
   Panel pr;
   pr.title = rw > 0.0 ? "RoCoF, first " + format_number(r_end, 4) + " s" : "RoCoF";
   pr.x = make_axis(kTimeLabel, Scale::kLinear, 0.0, r_end);
@@ -167,9 +182,6 @@ int add_response_panels(Figure& fig, const ResponseData& d, int row) {
   pr.notes.push_back("forward difference of f; colours as above");
   add_bands(pr, d.envelope, "rocof", "Hz/s");
   add_tightest(pr, d, "rocof");
-  pr.row = row;
-  pr.col = 0;
-  fig.panels.push_back(pr);
 
   Panel pz;
   pz.title = "Largest line-angle deviation";
@@ -187,35 +199,70 @@ int add_response_panels(Figure& fig, const ResponseData& d, int row) {
       pz.rules.push_back(u);
     }
   add_tightest(pz, d, "zmax");
-  pz.row = row;
-  pz.col = 1;
-  fig.panels.push_back(pz);
-  fig.row_heights.push_back(270);
-  ++row;
 
   Panel pw;
-  pw.title = "Disturbance μ·w" + std::string(zoom > 0.0 ? ", first " + format_number(zoom, 4) + " s" : "");
-  pw.x = make_axis(kTimeLabel, Scale::kLinear, 0.0, main_end);
+  pw.title = "Disturbance μ·w" + std::string(w_end < horizon ? ", first " + format_number(w_end, 4) + " s" : "");
+  pw.x = make_axis(kTimeLabel, Scale::kLinear, 0.0, w_end);
   pw.y.label = "μ·w (p.u.)";
   const bool label_each = d.w.size() <= 6;
   for (std::size_t c = 0; c < d.w.size(); ++c) {
-    LineSeries s = series_of(d.w[c], d.dt, label_each && c < d.channels.size() ? d.channels[c] : "", series_color(c));
-    s.step = false;
-    s.width = label_each ? 1.2 : 0.8;
-    s.opacity = label_each ? 1.0 : 0.6;
+    // w_k is held on [t_k, t_k+1): a step function.
+    LineSeries s = series_of(d.w[c], d.dt, label_each && c < d.channels.size() ? d.channels[c] : "",
+                             label_each ? series_color(c) : "#9a9a9a");
+    s.step = true;
+    s.width = label_each ? 1.2 : 0.7;
+    s.opacity = label_each ? 1.0 : 0.55;
     pw.lines.push_back(s);
   }
   if (!label_each) {
+    // Many buses: their lines in grey and the net injection Σ_c μ·w_c, which drives the frequency.
+    LineSeries net;
+    net.x0 = 0.0;
+    net.dx = d.dt;
+    net.step = true;
+    net.color = "#000000";
+    net.width = 1.3;
+    net.label = "net Σ over the " + std::to_string(d.w.size()) + " buses";
+    std::size_t len = 0;
+    for (const auto& w : d.w) len = std::max(len, w.size());
+    net.y.assign(len, 0.0);
+    for (const auto& w : d.w)
+      for (std::size_t k = 0; k < w.size(); ++k) net.y[k] += w[k];
+    pw.lines.push_back(net);
     std::string buses;
     for (std::size_t c = 0; c < d.channels.size(); ++c) buses += (c ? ", " : "") + d.channels[c];
-    pw.notes.push_back(std::to_string(d.w.size()) + " disturbed buses, one line each: " + buses);
+    pw.notes.push_back("grey: each disturbed bus (" + buses + ")");
   }
   if (d.w.empty()) pw.notes.push_back("no disturbance recorded");
-  pw.row = row;
-  pw.col_span = 2;
-  fig.panels.push_back(pw);
-  fig.row_heights.push_back(220);
-  ++row;
+  Rule zero;  // the zero level, so a one-signed disturbance is read against it
+  zero.value = 0.0;
+  zero.dash = "";
+  zero.color = "#888888";
+  zero.width = 0.8;
+  pw.rules.push_back(zero);
+
+  if (dense) {
+    pr.row = pw.row = row;
+    pw.col = 1;
+    pz.row = row + 1;
+    pz.col_span = 2;
+    fig.panels.push_back(pr);
+    fig.panels.push_back(pw);
+    fig.panels.push_back(pz);
+    fig.row_heights.push_back(270);
+    fig.row_heights.push_back(230);
+  } else {
+    pr.row = pz.row = row;
+    pz.col = 1;
+    pw.row = row + 1;
+    pw.col_span = 2;
+    fig.panels.push_back(pr);
+    fig.panels.push_back(pz);
+    fig.panels.push_back(pw);
+    fig.row_heights.push_back(270);
+    fig.row_heights.push_back(220);
+  }
+  row += 2;
   return row;
 }
 

@@ -167,6 +167,43 @@ TEST(Svg, DecimationOfLongSeriesKeepsEveryExtremeAndShrinksTheFile) {
   EXPECT_LT(svg.size(), 200000u);
 }
 
+TEST(Svg, StepSeriesWriteOnlyTheCornersOfConstantRuns) {
+  Panel p;
+  LineSeries s;
+  s.x = {0, 1, 2, 3, 4};
+  s.y = {1, 1, 1, 2, 2};
+  s.step = true;
+  p.lines.push_back(s);
+  p.x.min = 0;
+  p.x.max = 4;
+  const auto info = check_svg(one_panel(p).svg());
+  ASSERT_EQ(info.panels.size(), 1u);
+  const std::string d = info.root->by_class("series")[0]->attr("d");
+  // M (0,1), L (3,1), L (3,2), L (4,2): the repeated values at x = 1, 2 add nothing.
+  EXPECT_EQ(std::count(d.begin(), d.end(), 'M'), 1) << d;
+  EXPECT_EQ(std::count(d.begin(), d.end(), 'L'), 3) << d;
+  std::vector<double> nums;
+  ASSERT_TRUE(path_numbers(d, nums));
+  ASSERT_EQ(nums.size(), 8u);
+  const auto& pi = info.panels[0];
+  EXPECT_NEAR(nums[2], pi.left + 0.75 * pi.width, 0.02);  // the corner at x = 3
+  EXPECT_NEAR(nums[6], pi.left + pi.width, 0.02);         // the run ends at x = 4
+  EXPECT_NEAR(nums[7], nums[5], 1e-9);
+}
+
+TEST(Svg, HorizontalRunsKeepOnlyTheirEnds) {
+  Panel p;
+  LineSeries s;
+  s.x = {0, 1, 2, 3, 4, 5};
+  s.y = {0, 1, 1, 1, 1, 0};
+  p.lines.push_back(s);
+  const auto info = check_svg(one_panel(p).svg());
+  ASSERT_EQ(info.panels.size(), 1u);
+  std::vector<double> nums;
+  ASSERT_TRUE(path_numbers(info.root->by_class("series")[0]->attr("d"), nums));
+  EXPECT_EQ(nums.size(), 8u);  // (0,0) (1,1) (4,1) (5,0): the plateau's inner points dropped
+}
+
 TEST(Svg, ZoomedAxisDrawsOnlyTheVisiblePartOfAUniformSeries) {
   Panel p;
   LineSeries s;
