@@ -191,7 +191,7 @@ void print_text(const engine::CompareSummary& s, const engine::Problem& probe, c
   if (!fixed) std::cout << cell("μ*_Q CVODE", 12) << cell("process", 10);
   else if (co.cvode_each_dt) std::cout << cell("μ*_Q CVODE", 12) << cell("err same Δt", 12);
   std::cout << cell("err μ*_Q", 10) << cell("err med", 10) << cell("max|Δf| Hz", 11) << cell("|Δrocof|", 10)
-            << cell("|Δzmax| rad", 12) << cell("order", 7) << cell("wall s", 8) << "\n";
+            << cell("|Δzmax| rad", 12) << cell("order", 7) << cell("wall s", 9) << "\n";
   for (const auto& r : s.rows) {
     std::cout << cell(g(r.dt, 4), 8) << cell(g(r.stability.spectral_radius, 6), 10);
     if (r.euler.status == engine::RunStatus::kUnstable)
@@ -204,7 +204,7 @@ void print_text(const engine::CompareSummary& s, const engine::Problem& probe, c
     }
     std::cout << cell(pct(r.rel_err_mu_star), 10) << cell(pct(r.rel_err_median), 10) << cell(g(r.err_f, 3), 11)
               << cell(g(r.err_rocof, 3), 10) << cell(g(r.err_zmax, 3), 12) << cell(g(r.local_order, 3), 7)
-              << cell(g(r.wall_seconds, 3), 8) << "\n";
+              << cell(g(r.wall_seconds, 3), 9) << "\n";
   }
   std::cout << "\n";
   for (const auto& r : s.rows)
