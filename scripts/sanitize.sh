@@ -2,8 +2,8 @@
 # Sanitizer stages of CI (docs/reliability.md), called by scripts/test.sh after the Release suite.
 #   asan: AddressSanitizer + UndefinedBehaviorSanitizer (-O1, assertions on) build of the `nadir`
 #         binary and the test programs; runs every test labelled `unit` and the fuzz tests.
-#   tsan: ThreadSanitizer (-O1) build of the sim and engine unit-test programs; runs the tests
-#         that exercise the parallel simulator and engines (oneTBB workers), chosen by name.
+#   tsan: ThreadSanitizer (-O1) build of the sim and engine unit-test programs; runs the
+#         thread-safety tests (concurrent callers on shared models, checkers, sources), by name.
 # Any sanitizer report fails the stage: reports abort (halt_on_error, no recovery from UBSan),
 # leaks change the exit code, and the CLI tests compare exit codes, so a report in a `nadir`
 # child process fails its test too.
@@ -28,27 +28,29 @@ run_asan() {
   stage_time "asan build" "$t0"; t0=$(date +%s)
   ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1" \
   UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
-    ctest --test-dir build-asan -L unit --output-on-failure -j"$JOBS" --timeout 900
+    ctest --test-dir build-asan -L unit --output-on-failure --no-tests=error -j"$JOBS" --timeout 900
   stage_time "asan tests (label unit)" "$t0"; t0=$(date +%s)
   # The fuzz tests of the readers (label slow) under the sanitizers too: 10^5 inputs each.
   ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
-    ctest --test-dir build-asan -L slow -R '^Fuzz' --output-on-failure -j"$JOBS" --timeout 1200
+    ctest --test-dir build-asan -L slow -R '^Fuzz' --output-on-failure --no-tests=error -j"$JOBS" --timeout 1200
   stage_time "asan fuzz tests" "$t0"
 }
 
-# Tests that run oneTBB workers in the simulator and engines: the batched Euler simulator, CVODE
-# instances on several threads, concurrent scenario fills, the bisection (parallel checks and
-# refinements), and the thread-count independence of compare and screen, plus the edge cases
-# (a diverging lane among healthy ones).
-TSAN_TESTS='^(EulerSimulator\.|CvodeIntegrator\.RunsAreDeterministic|RandomScenarios\.Concurrent|Bisect\.|CompareStudy\.ResultsDoNotDepend|Screen\.RowsDoNotDepend|EdgeCases\.(Identical|Diverging))'
+# Thread-safety tests whose threads are std::threads (TSan sees their start and join): two
+# callers sharing one checker, bisection, trajectory, scenario source or CVODE set-up. oneTBB is
+# held to one thread per caller there: Debian's libtbb is not instrumented, so TSan cannot see
+# how a task passes from one TBB thread to another and flags even a correct parallel_for as a
+# race (docs/reliability.md, "ThreadSanitizer and oneTBB"); tests running on TBB workers are
+# therefore not run under TSan, and no suppression is needed.
+TSAN_TESTS='^(Concurrency\.|RandomScenarios\.Concurrent|CvodeIntegrator\.RunsAreDeterministic)'
 
 run_tsan() {
   local t0; t0=$(date +%s)
   cmake -S . -B build-tsan "${common[@]}" -DNADIR_SANITIZE=thread
   cmake --build build-tsan -j"$JOBS" --target nadir_sim_tests nadir_engine_tests
   stage_time "tsan build" "$t0"; t0=$(date +%s)
-  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp" \
-    ctest --test-dir build-tsan -R "$TSAN_TESTS" --output-on-failure -j"$JOBS" --timeout 900
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" \
+    ctest --test-dir build-tsan -R "$TSAN_TESTS" --output-on-failure --no-tests=error -j"$JOBS" --timeout 900
   stage_time "tsan tests" "$t0"
 }
 
