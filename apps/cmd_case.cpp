@@ -2,6 +2,7 @@
 // Euler stability of the chosen step and (--json) the whole model.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -49,6 +50,15 @@ int run_case(const CaseArgs& a) {
   sim::Case c = sim::load_case(a.case_name, a.dyn);
   double load_scale_set = 1.0;
   for (const auto& s : a.sets) {
+    // A malformed --set is a usage error (exit 2), as in simulate/bisect (problem_flags.cpp).
+    const auto eq = s.find('=');
+    char* end = nullptr;
+    if (eq == std::string::npos || eq == 0)
+      throw CLI::ValidationError("--set", "'" + s + "' is not NAME=VALUE (e.g. --set f_s=50)");
+    const std::string value = s.substr(eq + 1);
+    std::strtod(value.c_str(), &end);
+    if (value.empty() || *end != '\0')
+      throw CLI::ValidationError("--set " + s.substr(0, eq), "'" + value + "' is not a number");
     sim::apply_setting(c, s);
     if (s.rfind("load_scale=", 0) == 0) load_scale_set *= std::stod(s.substr(11));
   }

@@ -617,7 +617,7 @@ Case load_case(std::string_view name_or_path, const std::string& sidecar) {
     found = true;
   } else if (!found) {
     std::string list;
-    for (const auto& n : builtin_case_names()) list += n + ", ";
+    for (const auto& n : builtin_case_names()) list += (list.empty() ? "" : ", ") + n;
     throw InputError("unknown case '" + s + "'; expected a built-in case (" + list +
                      "), a nadir JSON case FILE.json or a MATPOWER case FILE.m");
   }

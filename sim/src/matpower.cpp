@@ -82,12 +82,16 @@ class Lexer {
                            std::string(1, ch) + " is not closed on this line");
         out.push_back({Tok::String, std::string(s_.substr(b, i_ - b)), line_});
         ++i_;
-      } else if (std::strchr(",;[]{}()=", ch)) {
+      } else if (ch != '\0' && std::strchr(",;[]{}()=", ch)) {  // strchr finds the terminator for '\0'
         out.push_back({Tok::Punct, std::string(1, ch), line_});
         ++i_;
       } else {
+        const unsigned char u = static_cast<unsigned char>(ch);
+        char shown[8];  // a control or non-ASCII byte is shown as \xNN, not written raw into the message
+        if (u >= 0x20 && u < 0x7F) std::snprintf(shown, sizeof shown, "%c", ch);
+        else std::snprintf(shown, sizeof shown, "\\x%02X", u);
         throw InputError(path_ + ":" + std::to_string(line_) + ": syntax error: unexpected character '" +
-                         std::string(1, ch) + "'");
+                         shown + "'");
       }
     }
     out.push_back({Tok::End, "", line_});
