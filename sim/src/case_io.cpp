@@ -170,6 +170,10 @@ json parse_json_text(std::string_view text, const std::string& source) {
       what = what.substr(p + 2);
     throw InputError(source + ":" + std::to_string(line) + ":" + std::to_string(col) +
                      ": JSON syntax error: " + what);
+  } catch (const json::exception& e) {
+    // Not a syntax error but still unreadable, e.g. out_of_range.406 for a number such as 1e400
+    // that overflows a double (nlohmann gives no position for these).
+    throw InputError(source + ": JSON value cannot be read: " + e.what());
   }
 }
 

@@ -338,14 +338,34 @@ void ModelOptions::validate() const {
                      ": must be at least 1; the default is 50");
 }
 
+namespace {
+// A value can pass its sign check and still overflow the model (f_s = 5e-324 Hz gives
+// M = 2H/ω_s = inf): refuse such a model here, naming it, instead of failing later inside the
+// eigenvalue solver with an internal error.
+ModelBuild require_finite(ModelBuild b, const Case& c) {
+  const LureModel& L = b.model;
+  const std::pair<const Eigen::MatrixXd*, const char*> mats[] = {
+      {&L.A, "A"}, {&L.B_v, "B_v"}, {&L.B_u, "B_u"}, {&L.C_z, "C_z"}, {&L.C_y, "C_y"}};
+  for (const auto& [m, name] : mats)
+    for (Eigen::Index i = 0; i < m->rows(); ++i)
+      for (Eigen::Index j = 0; j < m->cols(); ++j)
+        if (!std::isfinite((*m)(i, j)))
+          throw InputError(case_label(c) + ": the model matrix " + name + " has the non-finite entry (" +
+                           std::to_string(i) + ", " + std::to_string(j) + ") = " + num((*m)(i, j), 6) +
+                           ": some case value is outside any physical range (f_s = " + num(c.f_s, 6) +
+                           " Hz, base_mva = " + num(c.base_mva, 6) + "); check H, D_G, D_L, R, T, x and --set");
+  return b;
+}
+}  // namespace
+
 ModelBuild build_model(const Case& c, const ModelOptions& o) {
   o.validate();
   if (c.kind == CaseKind::Smib) {
     validate_case(c);
-    return build_smib(c);
+    return require_finite(build_smib(c), c);
   }
   try {
-    return build_network(c, o);
+    return require_finite(build_network(c, o), c);
   } catch (const NoEquilibriumError& e) {
     if (!o.search_max_load_scale) throw;
     // Bisection on the load scaling (loads and generation × s, as --set load_scale=s) for the

@@ -124,7 +124,7 @@ int interrupt(const Child& c, int sig, std::string& err, double settle_s = 0.3) 
   // A little more time so that workers are inside a round of simulations, not before the first.
   std::this_thread::sleep_for(std::chrono::duration<double>(settle_s));
   ::kill(c.pid, sig);
-  const int code = wait_exit(c.pid, 120.0);
+  const int code = wait_exit(c.pid, 300.0);  // the rounds in flight finish first (slow under ASan)
   err = slurp(c.err);
   return code;
 }
@@ -199,7 +199,7 @@ TEST(Interrupt, KilledBisectLeavesThePreviousJsonUntouched) {
 TEST(Interrupt, SigintDuringCompareWritesInterruptedJsonAndCsvAndExits130) {
   const fs::path dir = fresh_dir("int_compare");
   const fs::path json = dir / "study.json", csv = dir / "study.csv";
-  const Child c = spawn_nadir({"compare", "--case", "ieee9", "--horizon", "60", "--scenarios", "200",
+  const Child c = spawn_nadir({"compare", "--case", "ieee9", "--horizon", "60", "--scenarios", "50",
                                "--quiet", "--json", json.string(), "--csv", csv.string()},
                               dir);
   std::string err;
@@ -221,8 +221,8 @@ TEST(Interrupt, SigintDuringCompareWritesInterruptedJsonAndCsvAndExits130) {
 TEST(Interrupt, SigtermDuringScreenKeepsWholeRowsAndResumeFinishesTheTable) {
   const fs::path dir = fresh_dir("int_screen");
   const fs::path table = dir / "table.csv", json = dir / "screen.json";
-  const std::vector<std::string> base = {"screen", "--case", "ieee9", "--horizon", "20", "--scenarios", "300",
-                                         "--vary", "load_scale=0.8:1.2:9", "--quiet", "--out", table.string()};
+  const std::vector<std::string> base = {"screen", "--case", "ieee9", "--horizon", "20", "--scenarios", "500",
+                                         "--vary", "load_scale=0.8:1.2:15", "--quiet", "--out", table.string()};
   std::vector<std::string> args = base;
   args.insert(args.end(), {"--json", json.string()});
   const Child c = spawn_nadir(args, dir);
@@ -245,7 +245,7 @@ TEST(Interrupt, SigtermDuringScreenKeepsWholeRowsAndResumeFinishesTheTable) {
   EXPECT_EQ(j["status"], "interrupted");
   const long computed = j["computed"].get<long>(), left = j["left"].get<long>();
   EXPECT_GT(left, 0) << "the screen finished before the signal: make it longer";
-  EXPECT_EQ(computed + left, 9);
+  EXPECT_EQ(computed + left, 15);
   expect_no_temporaries(dir);
   // --resume keeps the rows already there and computes only the rest.
   std::vector<std::string> again = base;
@@ -258,7 +258,7 @@ TEST(Interrupt, SigtermDuringScreenKeepsWholeRowsAndResumeFinishesTheTable) {
   EXPECT_EQ(j2["status"], "ok");
   EXPECT_EQ(j2["resumed"].get<long>(), computed);
   EXPECT_EQ(j2["computed"].get<long>(), left);
-  EXPECT_EQ(j2["rows"].size(), 9u);
+  EXPECT_EQ(j2["rows"].size(), 15u);
   fs::remove_all(dir);
 }
 

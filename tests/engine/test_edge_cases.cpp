@@ -4,8 +4,9 @@
 //   * all scenarios identical: the common threshold, critical scenario 0 (ties → smallest index),
 //     s* = 1, a single refinement;
 //   * a spec infeasible at μ = 0: status infeasible_at_zero with the failing sub-formula;
-//   * a diverging (NaN/Inf) scenario: status "diverged", counted as a violation, the other
-//     scenarios of the batch unaffected;
+//   * a diverging (NaN/Inf) scenario: counted as a violation (status "diverged" once the run
+//     reaches the NaN; early stopping usually settles the verdict first), the other scenarios of
+//     the batch unaffected;
 //   * Δt exactly at the Euler stability limit: refused (stable only strictly below the limit).
 #include <cmath>
 #include <filesystem>
@@ -160,18 +161,33 @@ TEST(EdgeCases, DivergingScenarioIsAViolationWithStatusAndLeavesTheOthersAlone) 
   const auto checker = pb.make_checker();
 
   const std::vector<sim::LaneJob> jobs = {{0, 0.05}, {1, 0.05}, {2, 0.05}};
-  std::vector<CheckResult> together(3);
-  checker->check(jobs, together);
-  EXPECT_EQ(together[1].status, "diverged");
-  EXPECT_FALSE(together[1].feasible);
-  for (int i : {0, 2}) {
-    EXPECT_EQ(together[i].status, "ok") << i;
-    std::vector<CheckResult> alone(1);
-    checker->check(std::span<const sim::LaneJob>(&jobs[i], 1), alone);
-    EXPECT_EQ(alone[0].feasible, together[i].feasible) << i;
-    EXPECT_EQ(alone[0].rho_lower, together[i].rho_lower) << i;  // same lane arithmetic: bit-equal
-    EXPECT_EQ(alone[0].rho_upper, together[i].rho_upper) << i;
+  // With early stopping (the default) the huge first step already breaks the spec, so the
+  // verdict "infeasible" is certain before the state overflows; run to the end, the lane meets
+  // Inf/NaN and stops with status "diverged". Either way it is a violation, and the healthy
+  // lanes of the same batch give exactly the verdicts they give alone.
+  CheckOptions to_end = pb.check;
+  to_end.early_stop = false;
+  const Checker full(pb.build.model, *pb.program, *pb.scenarios, to_end);
+  for (const Checker* ck : {checker.get(), &full}) {
+    const bool early = ck == checker.get();
+    std::vector<CheckResult> together(3);
+    ck->check(jobs, together);
+    EXPECT_FALSE(together[1].feasible) << early;
+    if (!early) {
+      EXPECT_EQ(together[1].status, "diverged");
+      EXPECT_LT(together[1].samples, steps + 1);  // stopped before the end
+    }
+    for (int i : {0, 2}) {
+      EXPECT_EQ(together[i].status, "ok") << i;
+      std::vector<CheckResult> alone(1);
+      ck->check(std::span<const sim::LaneJob>(&jobs[i], 1), alone);
+      EXPECT_EQ(alone[0].feasible, together[i].feasible) << i;
+      EXPECT_EQ(alone[0].rho_lower, together[i].rho_lower) << i;  // same lane arithmetic: bit-equal
+      EXPECT_EQ(alone[0].rho_upper, together[i].rho_upper) << i;
+    }
   }
+  // A trajectory (always run to the end) reports it too.
+  EXPECT_EQ(simulate_trajectory(*checker, jobs[1]).verdict.status, "diverged");
 
   // In the search the diverging scenario is infeasible at every grid point μ_j > 0: it is the
   // critical scenario with threshold 0, and the run still finishes (one bad scenario never stops

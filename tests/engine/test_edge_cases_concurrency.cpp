@@ -50,10 +50,12 @@ bool same(const CheckResult& a, const CheckResult& b) {
 TEST(Concurrency, TwoThreadsCheckingOnOneCheckerGetTheSingleThreadedVerdicts) {
   const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   for (const Integrator integ : {Integrator::kEuler, Integrator::kCvode}) {
-    const Problem pb = make("ieee9", 5, 40, integ);
+    const bool euler = integ == Integrator::kEuler;
+    const long n = euler ? 40 : 6;  // CVODE at rtol 1e-10 costs ~100× an Euler lane
+    const Problem pb = make("ieee9", euler ? 5 : 1, n, integ);
     const auto checker = pb.make_checker();
     std::vector<sim::LaneJob> jobs;
-    for (long i = 0; i < 40; ++i) jobs.push_back({i, 0.2 + 0.02 * static_cast<double>(i % 7)});
+    for (long i = 0; i < n; ++i) jobs.push_back({i, 0.2 + 0.02 * static_cast<double>(i % 7)});
     std::vector<CheckResult> serial(jobs.size());
     checker->check(jobs, serial);
     std::vector<std::vector<CheckResult>> par(2, std::vector<CheckResult>(jobs.size()));
