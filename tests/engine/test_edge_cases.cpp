@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <iomanip>
 #include <sstream>
 #include <vector>
@@ -137,15 +138,15 @@ TEST(EdgeCases, SpecInfeasibleAtZeroNamesTheFailingRequirement) {
 
 // ---- a diverging scenario ------------------------------------------------------------------
 
-/// A smib scenario file of 3 scenarios over `steps` steps; scenario 1 is 1e300 everywhere, so
-/// its state overflows to Inf (then sin(Inf) = NaN) at any μ on the search grid.
+/// A smib scenario file of 3 scenarios over `steps` steps; scenario 1 is 1e308 everywhere, so
+/// at μ = 0.5 its angle overflows to Inf within a few steps (then sin(Inf) = NaN).
 fs::path write_diverging_file(long steps) {
   const fs::path p = nadir::testing::temp_path("diverging.csv");
   std::ofstream out(p);
   out << "scenario,step,w_0\n" << std::setprecision(17);
   for (int s = 0; s < 3; ++s)
     for (long k = 0; k < steps; ++k)
-      out << s << "," << k << "," << (s == 1 ? 1e300 : std::sin(0.1 * static_cast<double>(k + 7 * s))) << "\n";
+      out << s << "," << k << "," << (s == 1 ? 1e308 : std::sin(0.1 * static_cast<double>(k + 7 * s))) << "\n";
   return p;
 }
 
@@ -160,7 +161,7 @@ TEST(EdgeCases, DivergingScenarioIsAViolationWithStatusAndLeavesTheOthersAlone) 
   ASSERT_EQ(pb.Q, 3);
   const auto checker = pb.make_checker();
 
-  const std::vector<sim::LaneJob> jobs = {{0, 0.05}, {1, 0.05}, {2, 0.05}};
+  const std::vector<sim::LaneJob> jobs = {{0, 0.5}, {1, 0.5}, {2, 0.5}};
   // With early stopping (the default) the huge first step already breaks the spec, so the
   // verdict "infeasible" is certain before the state overflows; run to the end, the lane meets
   // Inf/NaN and stops with status "diverged". Either way it is a violation, and the healthy
@@ -168,7 +169,7 @@ TEST(EdgeCases, DivergingScenarioIsAViolationWithStatusAndLeavesTheOthersAlone) 
   CheckOptions to_end = pb.check;
   to_end.early_stop = false;
   const Checker full(pb.build.model, *pb.program, *pb.scenarios, to_end);
-  for (const Checker* ck : {checker.get(), &full}) {
+  for (const Checker* ck : std::initializer_list<const Checker*>{checker.get(), &full}) {
     const bool early = ck == checker.get();
     std::vector<CheckResult> together(3);
     ck->check(jobs, together);
