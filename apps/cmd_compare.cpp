@@ -10,12 +10,14 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
 #include "commands.hpp"
 #include "nadir/engine/compare.hpp"
 #include "nadir/engine/problem.hpp"
+#include "nadir/plot/figures.hpp"
 #include "output.hpp"
 #include "problem_flags.hpp"
 #include "report.hpp"
@@ -36,6 +38,7 @@ struct CompareFlags {
   bool quiet = false;
   std::string json;
   std::string csv;
+  std::string plot;
 };
 
 std::vector<double> parse_list(const std::string& text, const std::string& flag) {
@@ -237,6 +240,38 @@ void print_text(const engine::CompareSummary& s, const engine::Problem& probe, c
   std::cout << "wall " << std::setprecision(3) << s.wall_seconds << " s\n";
 }
 
+// The --plot figure: μ*_Q and the trajectory error against Δt (log axes), with the CVODE
+// reference line (fixed hold only: in --hold-follows-dt every row has its own reference).
+std::string compare_plot(const engine::CompareSummary& s, const engine::Problem& probe) {
+  plot::CompareData d;
+  d.title = "Euler against CVODE: " + probe.options.case_name + ", spec " + probe.spec_label;
+  std::ostringstream sub;
+  if (s.mode == engine::HoldMode::kFixed) {
+    sub << "disturbance held " << s.hold << " s, the same " << s.Q << " scenarios on every row";
+  } else {
+    sub << "w redrawn every step (h = Δt): each row has its own " << s.Q << " scenarios";
+  }
+  d.subtitle = {sub.str()};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& r : s.rows) {
+    const bool has = r.euler.status == engine::RunStatus::kOk || r.euler.status == engine::RunStatus::kNotBinding;
+    d.dt.push_back(r.dt);
+    d.mu_star.push_back(has ? r.euler.mu_star : nan);
+    d.error.push_back(r.err_f ? *r.err_f : nan);
+  }
+  if (s.mode == engine::HoldMode::kFixed && !s.reference.empty() &&
+      s.reference.back().run.status == engine::RunStatus::kOk) {
+    std::ostringstream lab;
+    lab << "CVODE (rtol " << s.reference.back().run.rtol << ", sampled at " << s.reference_dt << " s)";
+    d.mu_star_reference = s.reference.back().run.mu_star;
+    d.reference_label = lab.str();
+  }
+  std::ostringstream cap;
+  cap << "trajectory error at μ = " << s.trajectory_mu << " p.u. on the critical scenarios; unstable Δt are left out";
+  d.caption = {cap.str()};
+  return plot::compare_figure(d).svg();
+}
+
 int run_compare(CompareFlags& f, CLI::App* cmd) {
   engine::ProblemOptions o = resolve(f.problem, cmd);
   const auto threads = limit_threads(f.problem.threads);
@@ -273,6 +308,8 @@ int run_compare(CompareFlags& f, CLI::App* cmd) {
 
   if (!f.quiet && f.json != "-" && f.csv != "-") print_text(s, probe, co);
   if (!f.csv.empty()) write_text_atomic(f.csv, csv_text(s));
+  if (!f.plot.empty() && s.status != engine::CompareStatus::kInterrupted)
+    write_text_atomic(f.plot, compare_plot(s, probe));
   if (!f.json.empty()) {
     nlohmann::ordered_json j;
     j["command"] = "compare";
@@ -374,6 +411,7 @@ Runner add_compare_command(CLI::App& parent) {
   cmd->add_flag("--quiet", f->quiet, "No table on stdout, no progress");
   cmd->add_option("--json", f->json, "Write the study as JSON to PATH, or - for stdout");
   cmd->add_option("--csv", f->csv, "Write the summary table as CSV to PATH, or - for stdout");
+  cmd->add_option("--plot", f->plot, "Write μ*_Q and the trajectory error against Δt as an SVG figure (docs/plots.md)");
   return [f, cmd] { return with_json_on_error("compare", f->json, [&] { return run_compare(*f, cmd); }); };
 }
 

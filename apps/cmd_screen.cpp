@@ -46,6 +46,8 @@ struct ScreenFlags {
   std::vector<std::string> vary;
   std::string points_file;
   std::string out;
+  std::string plot;
+  bool plot_heatmap = false;
   std::string shard;
   bool resume = false;
   bool overwrite = false;
@@ -308,6 +310,15 @@ int run_screen(ScreenFlags& f, CLI::App* cmd) {
     std::cout << "\n";
     if (!out_path.empty()) std::cout << "table: " << out_path << " (" << table.rows.size() << " row(s))\n";
   }
+  if (!f.plot.empty() && s.status != engine::ScreenStatus::kInterrupted) {
+    const std::string svg = screen_plot(points, axes, table,
+                                        "μ* over operating points: " + o.case_name + ", spec " + o.spec, f.plot_heatmap);
+    if (svg.empty()) {
+      std::cerr << "nadir: warning: --plot needs one or two --vary axes (no points file); no figure written\n";
+    } else {
+      write_text_atomic(f.plot, svg);
+    }
+  }
   if (!json_path.empty()) {
     nlohmann::ordered_json j;
     j["command"] = "screen";
@@ -367,6 +378,8 @@ Runner add_screen_command(CLI::App& parent) {
                   "spaced values; repeatable, the grid is the product")
       ->take_all();
   cmd->add_option("--points", f->points_file, "CSV of operating points: a header of parameter names, one point per row");
+  cmd->add_option("--plot", f->plot, "Write μ* against the first --vary axis (a line per value of the second) as SVG");
+  cmd->add_flag("--plot-heatmap", f->plot_heatmap, "With two --vary axes, draw --plot as a heat map");
   cmd->add_option("--out", f->out, "Table CSV, written row by row (a shard writes PATH.shard-I-of-N.csv, or {shard} in PATH)");
   cmd->add_option("--shard", f->shard,
                   "I/N: screen only points p with p mod N = I (0-based); default from SLURM_ARRAY_TASK_ID/COUNT");

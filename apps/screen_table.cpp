@@ -5,7 +5,10 @@
 #include <cmath>
 #include <iomanip>
 #include <map>
+#include <limits>
 #include <sstream>
+
+#include "nadir/plot/figures.hpp"
 
 namespace nadir::app {
 
@@ -95,6 +98,41 @@ void print_pivot(std::ostream& out, const engine::PointSet& points, const std::v
     }
   }
   out << "\n";
+}
+
+std::string screen_plot(const engine::PointSet& points, const std::vector<engine::VaryAxis>& axes,
+                        const engine::Table& table, const std::string& title, bool heat_map) {
+  if (axes.empty() || axes.size() > 2 || points.names.size() != axes.size()) return {};
+  const auto cols = engine::split_csv(table.header);
+  std::size_t status_col = 0, mu_col = 0;
+  for (std::size_t k = 0; k < cols.size(); ++k) {
+    if (cols[k] == "status") status_col = k;
+    if (cols[k] == "mu_star") mu_col = k;
+  }
+  std::map<long, double> mu;
+  for (const auto& r : table.rows) {
+    const auto f = engine::split_csv(r.line);
+    if (f.size() == cols.size() && f[status_col] == "ok") mu[r.point] = std::stod(f[mu_col]);
+  }
+  plot::ScreenData d;
+  d.title = title;
+  d.x_label = axes[0].name;
+  d.x = axes[0].values();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t nb = axes.size() == 2 ? static_cast<std::size_t>(axes[1].count) : 1;
+  if (axes.size() == 2) {
+    d.series_label = axes[1].name;
+    d.series = axes[1].values();
+  }
+  d.mu_star.assign(nb, std::vector<double>(d.x.size(), nan));
+  for (std::size_t a = 0; a < d.x.size(); ++a)
+    for (std::size_t b = 0; b < nb; ++b) {
+      const auto it = mu.find(static_cast<long>(a * nb + b));
+      if (it != mu.end()) d.mu_star[b][a] = it->second;
+    }
+  d.heat_map = heat_map && axes.size() == 2;
+  d.caption = {"points without a μ* (other statuses, other shards) are left out"};
+  return plot::screen_figure(d).svg();
 }
 
 }  // namespace nadir::app

@@ -23,4 +23,10 @@ std::string point_names_text(const engine::PointSet& points);
 void print_pivot(std::ostream& out, const engine::PointSet& points, const std::vector<engine::VaryAxis>& axes,
                  const engine::Table& table);
 
+/// The --plot figure of a screen of one or two --vary axes: μ* against the first axis, one line per
+/// value of the second (or, with heat_map, a heat map over both); points without a μ* (other
+/// statuses, other shards) are gaps. Empty string when the points are not such a grid.
+std::string screen_plot(const engine::PointSet& points, const std::vector<engine::VaryAxis>& axes,
+                        const engine::Table& table, const std::string& title, bool heat_map);
+
 }  // namespace nadir::app

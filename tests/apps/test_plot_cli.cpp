@@ -125,4 +125,44 @@ TEST(PlotCli, UnwritablePlotPathIsBadInput) {
   EXPECT_NE(r.err.find("/nonexistent-dir/x.svg"), std::string::npos) << r.err;
 }
 
+TEST(PlotCli, CompareDrawsMuStarAndTheErrorAgainstDtWithTheReferenceLine) {
+  const auto svg = temp_path("compare.svg");
+  const CliRun r = run_nadir("compare --case smib --horizon 20 --scenarios 2 --dt-list 0.5,0.25,0.1 --rtol-list 1e-8 "
+                             "--quiet --plot " + svg.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string text = slurp(svg);
+  const auto info = check_svg(text);
+  ASSERT_TRUE(info.root);
+  EXPECT_EQ(text.find("nan"), std::string::npos);
+  const auto m = panels_titled(info.panels, "μ*_Q versus the Euler step");
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_GE(m[0]->series, 1);
+  EXPECT_EQ(m[0]->rules, 1);  // the CVODE reference line
+  ASSERT_EQ(panels_titled(info.panels, "Trajectory error versus the Euler step").size(), 1u);
+  expect_renders(svg);
+  std::filesystem::remove(svg);
+}
+
+TEST(PlotCli, ScreenDrawsOneLinePerValueOfTheSecondAxisOrAHeatMap) {
+  const auto svg = temp_path("screen.svg");
+  const std::string grid = "screen --case smib --horizon 20 --scenarios 8 --vary inertia_scale=0.5:1.0:3 "
+                           "--vary damping_scale=0.5:1.0:2 --quiet --plot " + svg.string();
+  CliRun r = run_nadir(grid);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto info = check_svg(slurp(svg));
+  ASSERT_TRUE(info.root);
+  const auto lines = panels_titled(info.panels, "μ*_Q against inertia_scale");
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0]->series, 2);  // one line per damping_scale value
+  r = run_nadir(grid + " --plot-heatmap");
+  ASSERT_EQ(r.code, 0) << r.err;
+  info = check_svg(slurp(svg));
+  ASSERT_TRUE(info.root);
+  const auto heat = panels_titled(info.panels, "μ*_Q over inertia_scale × damping_scale");
+  ASSERT_EQ(heat.size(), 1u);
+  EXPECT_EQ(heat[0]->cells, 6);
+  expect_renders(svg);
+  std::filesystem::remove(svg);
+}
+
 }  // namespace
