@@ -9,6 +9,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
@@ -19,6 +20,7 @@
 #include "plot_output.hpp"
 #include "problem_flags.hpp"
 #include "report.hpp"
+#include "worst_report.hpp"
 
 namespace nadir::app {
 
@@ -35,6 +37,7 @@ struct BisectFlags {
   bool quiet = false;
   std::string json;
   std::string write_scenarios;
+  bool with_worst = false;
   std::string plot;
 };
 
@@ -102,6 +105,13 @@ int run_bisect(BisectFlags& f, CLI::App* cmd) {
   if (bar) std::cerr << "\r" << std::string(70, ' ') << "\r";
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  std::optional<engine::WorstSummary> worst;  // --with-worst: the robust-μ bracket beside μ*_Q
+  if (f.with_worst) {
+    WorstRun wr;
+    wr.falsifier.seed = o.seed;
+    if (s.status == engine::BisectStatus::kOk) wr.falsifier.target_mu = s.mu_star;
+    worst = run_worst(pb, wr);
+  }
 
   const double base = pb.build.model.base_mva;
   const std::string assumption =
@@ -159,6 +169,7 @@ int run_bisect(BisectFlags& f, CLI::App* cmd) {
     std::cout << "counts: " << s.simulations << " simulations, " << s.scenario_steps << " scenario-steps ("
               << std::setprecision(3) << static_cast<double>(s.scenario_steps) / static_cast<double>(s.full_pass_steps)
               << " × one full pass), " << s.refinements << " refinements, wall " << wall << " s\n";
+    if (worst) std::cout << worst_text(pb, *worst, s.mu_star, pb.Q, true);
   }
   if (!f.json.empty()) {
     nlohmann::ordered_json j;
@@ -216,6 +227,7 @@ int run_bisect(BisectFlags& f, CLI::App* cmd) {
     j["problem"] = problem_json(pb);
     j["version"] = j["problem"]["version"];
     j["warnings"] = pb.warnings;
+    if (worst) j["worst"] = worst_json(pb, *worst, true);
     write_text_atomic(f.json, json_text(j));
   }
   if (!f.plot.empty() && s.status != engine::BisectStatus::kInterrupted)
@@ -247,6 +259,8 @@ Runner add_bisect_command(CLI::App& parent) {
   cmd->add_option("--json", f->json, "Write the result as JSON to PATH, or - for stdout");
   cmd->add_option("--plot", f->plot,
                   "Write a figure (SVG): critical response at μ*, distribution of the thresholds, --curve trade-off");
+  cmd->add_flag("--with-worst", f->with_worst,
+                "Also bracket the robust μ: certified lower bounds and a falsifier witness (nadir worst)");
   cmd->add_option("--write-scenarios", f->write_scenarios,
                   "Write the Q scenarios used (.npy float64 (Q,N,m+n), otherwise CSV)");
   return [f, cmd] { return with_json_on_error("bisect", f->json, [&] { return run_bisect(*f, cmd); }); };

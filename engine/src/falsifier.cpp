@@ -19,7 +19,7 @@ void FalsifierOptions::validate() const {
     s << "FalsifierOptions." << field << " = " << v << ": " << rule;
     throw InputError(s.str());
   };
-  if (budget < 20) fail("budget", static_cast<double>(budget), "needs at least 20 simulations (e.g. --budget 400)");
+  if (budget < 70) fail("budget", static_cast<double>(budget), "needs at least 70 simulations (58 are kept for the final bracket and verdict; e.g. --budget 300)");
   if (starts < 1) fail("starts", starts, "needs at least one sign-pattern start");
   if (adjoint_iterations < 0) fail("adjoint_iterations", adjoint_iterations, "must be ≥ 0");
   if (population < 1 || population > 256) fail("population", population, "must lie in 1 … 256");
@@ -55,7 +55,9 @@ struct Witness {
   double hi = kInf;  // verified violating
   double lo = 0.0;   // verified feasible (or 0)
   CheckResult at_hi;
-  std::string origin;
+  std::string origin;  // the start
+  int adjoint = 0;     // adjoint sign updates kept
+  int flips = 0;       // random block flips kept
 };
 
 class Falsifier {
@@ -77,25 +79,52 @@ class Falsifier {
 
  private:
   // ---- the Checker: every lane is one simulation ----
-  std::vector<CheckResult> check(const std::vector<const std::vector<double>*>& ws, const std::vector<double>& mus,
+  // A candidate is a base disturbance with an optional negated run [j0, j1) of channel c, read
+  // on the fly (no copy of the N × channels sequence per lane).
+  struct Cand {
+    const std::vector<double>* base = nullptr;
+    int c = -1;
+    long j0 = 0, j1 = 0;
+  };
+  class CandSource final : public sim::ScenarioSource {
+   public:
+    CandSource(int channels, long steps, std::vector<Cand> cands) : nc_(channels), n_(steps), c_(std::move(cands)) {}
+    long count() const override { return static_cast<long>(c_.size()); }
+    int channels() const override { return nc_; }
+    long steps() const override { return n_; }
+    void fill(long i, long k0, long len, std::span<double> out) const override {
+      if (i < 0 || i >= count() || k0 < 0 || len < 0 || k0 + len > n_ || static_cast<long>(out.size()) < len * nc_)
+        throw std::out_of_range("falsifier candidates: request outside the scenario set");
+      const Cand& c = c_[static_cast<std::size_t>(i)];
+      const double* src = c.base->data() + k0 * nc_;
+      std::copy(src, src + len * nc_, out.begin());
+      if (c.c >= 0)
+        for (long j = std::max(k0, c.j0); j < std::min(k0 + len, c.j1); ++j)
+          out[static_cast<std::size_t>((j - k0) * nc_ + c.c)] = -out[static_cast<std::size_t>((j - k0) * nc_ + c.c)];
+    }
+
+   private:
+    int nc_;
+    long n_;
+    std::vector<Cand> c_;
+  };
+  // results[j] = verdict of candidate scen[j] at mus[j].
+  std::vector<CheckResult> check(std::vector<Cand> cands, const std::vector<long>& scen, const std::vector<double>& mus,
                                  bool early) {
-    std::vector<double> data;
-    data.reserve(ws.size() * static_cast<std::size_t>(N_ * nc_));
-    for (const auto* w : ws) data.insert(data.end(), w->begin(), w->end());
-    VectorScenarios src(nc_, N_, std::move(data));
+    CandSource src(nc_, N_, std::move(cands));
     CheckOptions co = co_;
     co.early_stop = early;
     Checker checker(md_, *pb_.program, src, co);
-    std::vector<sim::LaneJob> jobs(ws.size());
-    for (std::size_t i = 0; i < ws.size(); ++i) jobs[i] = sim::LaneJob{static_cast<long>(i), mus[i]};
-    std::vector<CheckResult> res(ws.size());
+    std::vector<sim::LaneJob> jobs(mus.size());
+    for (std::size_t i = 0; i < mus.size(); ++i) jobs[i] = sim::LaneJob{scen[i], mus[i]};
+    std::vector<CheckResult> res(mus.size());
     checker.check(jobs, res);
-    sims_ += static_cast<long>(ws.size());
+    sims_ += static_cast<long>(mus.size());
     for (std::size_t i = 0; i < res.size(); ++i) note(mus[i], res[i]);
     return res;
   }
   std::vector<CheckResult> check_one(const std::vector<double>& w, const std::vector<double>& mus, bool early = true) {
-    return check(std::vector<const std::vector<double>*>(mus.size(), &w), mus, early);
+    return check({Cand{&w}}, std::vector<long>(mus.size(), 0), mus, early);
   }
   void note(double mu, const CheckResult& r) {
     if (r.feasible) return;
@@ -312,7 +341,7 @@ class Falsifier {
 FalsifierSummary Falsifier::run() {
   FalsifierSummary out;
   out.budget = opt_.budget;
-  const long reserve = 7 * 4 + 2;  // final refinement rounds, the exact verdict and the target run
+  const long reserve = 7 * 8 + 2;  // final refinement (8 rounds: 8⁻⁸ ≈ 6e-8), the exact verdict, the target run
   Witness best;
   // The undisturbed system first: if it already fails, μ_fals = 0 with w = 0.
   {
@@ -364,7 +393,9 @@ FalsifierSummary Falsifier::run() {
       Witness c;
       const double mu_ref = best.lo > 0.0 ? best.lo : 0.5 * best.hi;
       if (!adjoint_step(best.w, mu_ref, c.w, kbind)) break;
-      c.origin = "adjoint sign update " + std::to_string(it + 1) + " of: " + best.origin;
+      c.origin = best.origin;
+      c.adjoint = best.adjoint + 1;
+      c.flips = best.flips;
       const double h = best.hi;
       if (!ladder(c, {0.5 * h, 0.8 * h, 0.9 * h, 0.95 * h, 0.98 * h, 0.99 * h, 0.997 * h, 0.9995 * h})) break;
       refine(c, 1e-3, reserve);
@@ -381,18 +412,17 @@ FalsifierSummary Falsifier::run() {
       std::uniform_int_distribution<long> pick_b(0, blocks - 1);
       std::geometric_distribution<long> pick_len(std::max(1e-3, 1.0 / std::max(2.0, static_cast<double>(blocks) / 16.0)));
       while (left() - opt_.population >= reserve) {
-        std::vector<std::vector<double>> pop(static_cast<std::size_t>(opt_.population), best.w);
-        for (auto& w : pop) {
+        std::vector<Cand> pop;
+        for (int p = 0; p < opt_.population; ++p) {
           const int c = chans_[static_cast<std::size_t>(pick_c(rng_))];
           const long b0 = pick_b(rng_);
           const long len = 1 + pick_len(rng_);
-          for (long b = b0; b < std::min(blocks, b0 + len); ++b)
-            for (long j = b * H; j < std::min(N_, (b + 1) * H); ++j) w[static_cast<std::size_t>(j * nc_ + c)] *= -1.0;
+          pop.push_back(Cand{&best.w, c, b0 * H, std::min(N_, std::min(blocks, b0 + len) * H)});
         }
         const double mu = best.hi * (1.0 - delta);
-        std::vector<const std::vector<double>*> ptrs;
-        for (const auto& w : pop) ptrs.push_back(&w);
-        const auto res = check(ptrs, std::vector<double>(pop.size(), mu), true);
+        std::vector<long> scen(pop.size());
+        for (std::size_t i = 0; i < scen.size(); ++i) scen[i] = static_cast<long>(i);
+        const auto res = check(pop, scen, std::vector<double>(pop.size(), mu), true);
         int hit = -1;
         for (std::size_t i = 0; i < res.size(); ++i)
           if (!res[i].feasible) {
@@ -400,12 +430,16 @@ FalsifierSummary Falsifier::run() {
             break;
           }
         if (hit >= 0) {
+          const Cand& h = pop[static_cast<std::size_t>(hit)];
           Witness c;
-          c.w = std::move(pop[static_cast<std::size_t>(hit)]);
+          c.w = best.w;
+          for (long j = h.j0; j < h.j1; ++j) c.w[static_cast<std::size_t>(j * nc_ + h.c)] *= -1.0;
           c.hi = mu;
           c.at_hi = res[static_cast<std::size_t>(hit)];
           c.lo = std::max(best.lo * (1.0 - 4.0 * delta), 0.0);
-          c.origin = "random block sign flips of: " + best.origin;
+          c.origin = best.origin;
+          c.flips = best.flips + 1;
+          c.adjoint = best.adjoint;
           improve(best, std::move(c));
         } else {
           delta = std::max(delta * 0.5, 1e-4);
@@ -437,6 +471,8 @@ FalsifierSummary Falsifier::run() {
     }
     out.witness = std::move(best.w);
     out.origin = best.origin;
+    if (best.adjoint > 0) out.origin += ", then " + std::to_string(best.adjoint) + " adjoint sign update(s)";
+    if (best.flips > 0) out.origin += ", then " + std::to_string(best.flips) + " random block flip(s)";
     const auto& names = pb_.program->subformula_names();
     const auto& d = out.verdict.decision;
     out.binding.kind = "predicate";
