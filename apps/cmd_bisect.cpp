@@ -49,7 +49,11 @@ std::string distribution_text(const engine::Problem& pb) {
   s << "w i.i.d. uniform on [−1, 1] per hold interval of " << static_cast<double>(pb.hold_steps) * pb.dt
     << " s on ";
   if (pb.channels.empty()) {
-    s << "all " << md.channels() << " buses";
+    if (md.channels() == 1) {
+      s << "its only bus, " << pb.disturbed_buses().front();
+    } else {
+      s << "all " << md.channels() << " buses";
+    }
   } else {
     s << "buses ";
     const std::vector<int> buses = pb.disturbed_buses();
