@@ -24,6 +24,7 @@ void run(benchmark::State& state, const char* kase, double horizon, double mu, b
   o.scenarios = 512;
   engine::Problem pb = engine::make_problem(o);
   if (!monitor) pb.check.early_stop = false;
+  if (state.range(1) > 0) pb.check.euler.batch_size = static_cast<int>(state.range(1));
   const auto checker = pb.make_checker();
   std::vector<sim::LaneJob> jobs;
   for (long i = 0; i < pb.Q; ++i) jobs.push_back({i, mu});
@@ -44,6 +45,6 @@ void BM_EulerUk_ieee9(benchmark::State& s) { run(s, "ieee9", 30.0, 0.1, true); }
 
 }  // namespace
 
-BENCHMARK(BM_EulerUk_smib)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_EulerUk_ieee9)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EulerUk_smib)->ArgsProduct({{1, 2}, {0}})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EulerUk_ieee9)->ArgsProduct({{1, 2}, {0, 16, 32, 64, 128}})->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

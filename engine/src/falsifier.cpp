@@ -396,8 +396,10 @@ FalsifierSummary Falsifier::run() {
       c.origin = best.origin;
       c.adjoint = best.adjoint + 1;
       c.flips = best.flips;
-      const double h = best.hi;
-      if (!ladder(c, {0.5 * h, 0.8 * h, 0.9 * h, 0.95 * h, 0.98 * h, 0.99 * h, 0.997 * h, 0.9995 * h})) break;
+      // Only a violation at or below the best witness's verified feasible point is an
+      // improvement (its hi is known only to the bracket's width).
+      const double h = best.lo > 0.0 ? best.lo : best.hi;
+      if (!ladder(c, {0.5 * h, 0.8 * h, 0.9 * h, 0.95 * h, 0.98 * h, 0.99 * h, 0.997 * h, h})) break;
       refine(c, 1e-3, reserve);
       const double before = best.hi;
       improve(best, std::move(c));
@@ -419,7 +421,7 @@ FalsifierSummary Falsifier::run() {
           const long len = 1 + pick_len(rng_);
           pop.push_back(Cand{&best.w, c, b0 * H, std::min(N_, std::min(blocks, b0 + len) * H)});
         }
-        const double mu = best.hi * (1.0 - delta);
+        const double mu = (best.lo > 0.0 ? best.lo : best.hi) * (1.0 - delta);  // below the verified feasible point
         std::vector<long> scen(pop.size());
         for (std::size_t i = 0; i < scen.size(); ++i) scen[i] = static_cast<long>(i);
         const auto res = check(pop, scen, std::vector<double>(pop.size(), mu), true);
@@ -436,7 +438,7 @@ FalsifierSummary Falsifier::run() {
           for (long j = h.j0; j < h.j1; ++j) c.w[static_cast<std::size_t>(j * nc_ + h.c)] *= -1.0;
           c.hi = mu;
           c.at_hi = res[static_cast<std::size_t>(hit)];
-          c.lo = std::max(best.lo * (1.0 - 4.0 * delta), 0.0);
+          c.lo = mu * (1.0 - 4.0 * delta);  // a guess, verified before the final bracket
           c.origin = best.origin;
           c.flips = best.flips + 1;
           c.adjoint = best.adjoint;

@@ -131,6 +131,29 @@ TEST(Impulse, HeldGainsMatchForwardResponseOnIeee9) {
   }
 }
 
+TEST(Impulse, SignPatternAttainsTheGainInTheEngineSimulator) {
+  // The engine's own Euler simulator (linearised) driven by the sign pattern of f_g at sample k
+  // reaches f_g(k) − 50 = −γ(k) (per unit μ): the certificate's worst case is attained. The sum
+  // has k terms of size ≤ γ, so rounding stays below 1e-12 relative.
+  for (const char* kase : {"smib", "ieee9"}) {
+    Problem pb = make(kase, std::string(kase) == "smib" ? 100.0 : 15.0);
+    pb.check.euler.linear_only = true;
+    const auto& md = pb.build.model;
+    const int g = md.m - 1;
+    const long k = pb.steps * 2 / 3;
+    sim::ImpulseOptions io;
+    io.dt = pb.dt;
+    sim::OutputFunctional f;
+    f.r0 = md.C_y.row(g).transpose() / (2 * std::numbers::pi);
+    const auto b = sim::l1_bounds(md, io, f, k, k);
+    const auto w = sim::worst_sign_pattern(md, io, f, k, pb.steps);
+    VectorScenarios src(md.channels(), pb.steps, w);
+    Checker checker(md, *pb.program, src, pb.check);
+    const TrajectoryResult tr = simulate_trajectory(checker, {0, 1.0});
+    EXPECT_NEAR(tr.trajectory.f[static_cast<std::size_t>(k * md.m + g)] - 50.0, -b.gamma_u[0], 1e-12 * b.gamma_u[0] + 1e-12) << kase;
+  }
+}
+
 TEST(Impulse, SineResidualBoundIsTheMaximumOfTheResidual) {
   // Dense sampling (h = z̄/2e5) finds the maximum to within max|v'|·h ≤ 2h; the bound must be ≥
   // every sample and within 2h (+ its margin) of the sampled maximum.
@@ -201,10 +224,7 @@ TEST(Certificate, SmibAngleSpecMatchesClosedForms) {
   EXPECT_LE(nl.zbar, 1.0);
 }
 
-// DISABLED (lead, end of session): on ieee9 the falsifier's μ is 9.6e-6 relative above the linear
-// certificate (0.13297647 vs 0.13297520), beyond the 1e-6 this test claims; smib agrees. The
-// bound holds (μ_fals ≥ μ_cert) but the "both exact" claim is not met: issue 9 stays open.
-TEST(Certificate, DISABLED_LinearCertificateEqualsFalsifierOnTheLinearisedModel) {
+TEST(Certificate, LinearCertificateEqualsFalsifierOnTheLinearisedModel) {
   // Both exact for the linear model: the certificate's min ratio and the threshold of the sign
   // pattern of its binding term (bracketed to 1e-7 relative). Tolerance 1e-6 relative.
   struct Case {
@@ -225,7 +245,9 @@ TEST(Certificate, DISABLED_LinearCertificateEqualsFalsifierOnTheLinearisedModel)
     fo.adjoint_iterations = 1;
     const auto f = falsify(pb, fo);
     ASSERT_TRUE(f.found) << c.kase;
-    EXPECT_NEAR(f.mu, cert.mu, 1e-6 * cert.mu) << c.kase;
+    EXPECT_NEAR(f.mu, cert.mu, 1e-6 * cert.mu) << c.kase << " binding " << cert.binding.subformula << " k " << cert.binding.sample
+                                               << " line " << cert.binding.line << " g " << cert.binding.generator << " lo " << f.mu_feasible
+                                               << " origin " << f.origin << " sims " << f.simulations << " falsified " << f.binding.subformula << " k " << f.binding.sample;
     EXPECT_FALSE(f.verdict.feasible);
     EXPECT_LE(f.simulations, fo.budget + 2);
   }
