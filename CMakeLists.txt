@@ -18,7 +18,9 @@ option(NADIR_BUILD_BENCH "Build the Google Benchmark programs" ON)
 set(NADIR_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,undefined' or 'thread'")
 
 if(NADIR_SANITIZE)
-  add_compile_options(-fsanitize=${NADIR_SANITIZE} -fno-omit-frame-pointer -g)
+  # -g1: function names and line tables for the reports, without full debug info (which would
+  # make the sanitizer builds of CI markedly slower to compile).
+  add_compile_options(-fsanitize=${NADIR_SANITIZE} -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=${NADIR_SANITIZE})
 endif()
 add_compile_options(-Wall -Wextra)
@@ -29,7 +31,9 @@ add_compile_options(-Wno-maybe-uninitialized)
 # give the same bits for a scenario whichever lane it lands in (results independent of batch size).
 add_compile_options(-ffp-contract=off)
 option(NADIR_NATIVE "Optimise for this machine's CPU (-march=native): wider vectors in the step loop" ON)
-if(NADIR_NATIVE AND NOT NADIR_SANITIZE)
+# Also in the sanitizer builds, so that they check the AVX-512/AVX2 paths that really run (the
+# Philox lanes, the sine, the register tiles), not only the scalar fallbacks.
+if(NADIR_NATIVE)
   add_compile_options(-march=native)
 endif()
 

@@ -2,7 +2,7 @@
 # Sanitizer stages of CI (docs/reliability.md), called by scripts/test.sh after the Release suite.
 #   asan: AddressSanitizer + UndefinedBehaviorSanitizer (-O1, assertions on) build of the `nadir`
 #         binary and the test programs; runs every test labelled `unit` and the fuzz tests.
-#   tsan: ThreadSanitizer (-O1) build of the sim and engine unit-test programs; runs the
+#   tsan: ThreadSanitizer (-O1) build of nadir_tsan_tests (the thread-safety tests only); runs the
 #         thread-safety tests (concurrent callers on shared models, checkers, sources), by name.
 # Any sanitizer report fails the stage: reports abort (halt_on_error, no recovery from UBSan),
 # leaks change the exit code, and the CLI tests compare exit codes, so a report in a `nadir`
@@ -13,16 +13,22 @@ cd "$(dirname "$0")/.."
 JOBS="${NADIR_JOBS:-$(nproc)}"
 STAGE="${1:-all}"
 
-# Debug build type with -O1: assertions (Eigen's bounds checks included) stay on, and -O1 keeps
+# Debug build type with -O1 -g1 (line tables for the reports): assertions (Eigen's bounds checks included) stay on, and -O1 keeps
 # the sanitized test suite fast enough for CI. No benchmarks.
-common=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" -DNADIR_BUILD_BENCH=OFF)
+common=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DNADIR_BUILD_BENCH=OFF)
 
 stage_time() { echo "== $1: $(( $(date +%s) - $2 )) s"; }
 
+# UBSan without three of its checks, each covered by ASan or the hardware: `null` (a null
+# dereference is a SEGV that ASan reports with its stack), `object-size` (ASan checks every access
+# against the real bounds of heap, stack and global objects) and `alignment` (x86 performs
+# unaligned scalar and unaligned-vector accesses correctly; an aligned vector access at a bad
+# address faults and ASan reports it). Together they doubled the compile time of every file
+# (26 s → 14.5 s for tests/sim/test_case_io.cpp), which CI's 30 minutes could not afford.
 run_asan() {
   local t0; t0=$(date +%s)
   cmake -S . -B build-asan "${common[@]}" -DNADIR_SANITIZE=address,undefined \
-        "-DCMAKE_CXX_FLAGS=-fno-sanitize-recover=all"
+        "-DCMAKE_CXX_FLAGS=-fno-sanitize-recover=all -fno-sanitize=null,alignment,object-size"
   cmake --build build-asan -j"$JOBS" --target nadir nadir_stl_tests nadir_sim_tests nadir_engine_tests \
         nadir_apps_tests nadir_plot_tests nadir_stl_slow nadir_sim_slow
   stage_time "asan build" "$t0"; t0=$(date +%s)
@@ -47,7 +53,7 @@ TSAN_TESTS='^(Concurrency\.|RandomScenarios\.Concurrent|CvodeIntegrator\.RunsAre
 run_tsan() {
   local t0; t0=$(date +%s)
   cmake -S . -B build-tsan "${common[@]}" -DNADIR_SANITIZE=thread
-  cmake --build build-tsan -j"$JOBS" --target nadir_sim_tests nadir_engine_tests
+  cmake --build build-tsan -j"$JOBS" --target nadir_tsan_tests
   stage_time "tsan build" "$t0"; t0=$(date +%s)
   TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" \
     ctest --test-dir build-tsan -R "$TSAN_TESTS" --output-on-failure --no-tests=error -j"$JOBS" --timeout 900

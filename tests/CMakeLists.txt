@@ -29,3 +29,18 @@ foreach(folder stl sim engine apps plot)
     endif()
   endforeach()
 endforeach()
+
+# ThreadSanitizer build only: the thread-safety tests in one small program (scripts/sanitize.sh,
+# docs/reliability.md), so the TSan stage compiles three test files instead of every sim and
+# engine test.
+if(NADIR_SANITIZE MATCHES "thread")
+  add_executable(nadir_tsan_tests ${CMAKE_CURRENT_SOURCE_DIR}/engine/test_edge_cases_concurrency.cpp
+                 ${CMAKE_CURRENT_SOURCE_DIR}/sim/test_cvode.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim/test_scenarios.cpp)
+  target_include_directories(nadir_tsan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+  target_link_libraries(nadir_tsan_tests PRIVATE nadir::engine nadir::sim nadir::stl nadir::plot GTest::gtest_main
+                        nlohmann_json::nlohmann_json TBB::tbb)
+  gtest_discover_tests(nadir_tsan_tests PROPERTIES LABELS tsan DISCOVERY_TIMEOUT 60)
+  file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/nadir_tsan_tests_env.cmake CONTENT
+       "if(nadir_tsan_tests_TESTS)\n  set_tests_properties(\${nadir_tsan_tests_TESTS} PROPERTIES ENVIRONMENT [==[${NADIR_TEST_ENV}]==])\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/nadir_tsan_tests_env.cmake)
+endif()
