@@ -32,7 +32,11 @@ run_asan() {
   cmake --build build-asan -j"$JOBS" --target nadir nadir_stl_tests nadir_sim_tests nadir_engine_tests \
         nadir_apps_tests nadir_plot_tests nadir_stl_slow nadir_sim_slow
   stage_time "asan build" "$t0"; t0=$(date +%s)
-  ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1" \
+  # No detect_stack_use_after_return: ASan's fake stack frames are not aligned to 64 bytes
+  # (llvm/llvm-project#152819, fixed in 2025, after the libsanitizer of GCC 12), so with
+  # -march=native an AVX-512 spill to an over-aligned local faults (seen: a SEGV in
+  # ScenarioFiles.ExtremeFiniteValuesRoundTripThroughCsvWhenUnbounded, gone with the option off).
+  ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=0" \
   UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
     ctest --test-dir build-asan -L unit --output-on-failure --no-tests=error -j"$JOBS" --timeout 900
   stage_time "asan tests (label unit)" "$t0"; t0=$(date +%s)
