@@ -4,7 +4,8 @@
 //   build/bin/bench_euler --benchmark_out=euler.json --benchmark_out_format=json
 //
 // Every scenario is simulated to the end (μ small enough to stay feasible, so no early stop):
-// the figure is the cost of a full pass, the dominant cost of `nadir bisect`.
+// the figure is the cost of a full pass of the main job (Q = 1000), the dominant cost of
+// `nadir bisect`. The second argument is the batch size (0: the default, 64); ieee9 sweeps it.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -21,7 +22,7 @@ void run(benchmark::State& state, const char* kase, double horizon, double mu, b
   engine::ProblemOptions o;
   o.case_name = kase;
   o.horizon = horizon;
-  o.scenarios = 512;
+  o.scenarios = 1000;  // one full pass of the main job (Q = 1000, the default)
   engine::Problem pb = engine::make_problem(o);
   if (!monitor) pb.check.early_stop = false;
   if (state.range(1) > 0) pb.check.euler.batch_size = static_cast<int>(state.range(1));
