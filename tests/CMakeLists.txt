@@ -16,6 +16,13 @@ foreach(folder stl sim engine apps plot)
       target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
       target_link_libraries(${_name} PRIVATE nadir::engine nadir::sim nadir::stl nadir::plot GTest::gtest_main
                             nlohmann_json::nlohmann_json TBB::tbb)
+      if(NADIR_SANITIZE MATCHES "address")
+        # The ASan+UBSan build instruments the product (the libraries and `nadir`), not the test
+        # files: they are linked with the sanitizer runtimes and drive instrumented code, and
+        # leaving them plain saves ~40 % of the build that CI's 30 minutes must hold
+        # (docs/reliability.md).
+        target_compile_options(${_name} PRIVATE -fno-sanitize=all)
+      endif()
       if(folder STREQUAL "apps")
         add_dependencies(${_name} nadir)
       endif()
