@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sanitizer stages of CI (docs/reliability.md), called by scripts/test.sh after the Release suite.
 #   asan: AddressSanitizer + UndefinedBehaviorSanitizer (-O1, assertions on) build of the `nadir`
-#         binary and the test programs; runs every test labelled `unit` and the fuzz tests.
+#         binary and the test programs (the product instrumented, the test files plain: see
+#         tests/CMakeLists.txt); runs every test labelled `unit` and the fuzz tests.
 #   tsan: ThreadSanitizer (-O1) build of nadir_tsan_tests (the thread-safety tests only); runs the
 #         thread-safety tests (concurrent callers on shared models, checkers, sources), by name.
 # Any sanitizer report fails the stage: reports abort (halt_on_error, no recovery from UBSan),
