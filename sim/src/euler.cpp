@@ -52,12 +52,38 @@ struct EulerSimulator::Sparse {
   static Sparse from_dense(const Eigen::MatrixXd& a) { return {static_cast<int>(a.rows()), detail::by_rows(a)}; }
 
   // out and in are row-major lane blocks with the given stride; n active lanes. Lanes go in
-  // tiles of kTile held in registers across a row's entries (one load per entry and one store
-  // per row, instead of a load and a store of out per entry); the tail lanes take the same
-  // operations in the same order, so a lane's bits do not depend on where it sits in the block.
-  static constexpr int kTile = 16;
+  // tiles of kWide vectors of 8 held in registers across a row's entries: one load per entry and
+  // one store per row instead of a load and a store of out per entry, and kWide independent
+  // add chains, so the adds' latency is hidden (two chains left the loop latency-bound). The
+  // rest of the lanes take 8-lane vectors, then scalars, with the same operations in the same
+  // order, so a lane's bits do not depend on where it sits in the block (-ffp-contract=off keeps
+  // v·x + acc a multiply and an add in every path).
+  using V8 = double __attribute__((vector_size(64)));
+  static constexpr int kWide = 8;
+  static V8 load(const double* p) {
+    V8 v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  }
+  static void store(double* p, V8 v) { __builtin_memcpy(p, &v, sizeof v); }
+
+  template <int K>
+  void tile(const double* in, double* o, long stride, int b, int e, int l0) const {
+    V8 acc[K];
+    const double v0 = s.value[b];
+    const double* x0 = in + static_cast<long>(s.index[b]) * stride + l0;
+    for (int t = 0; t < K; ++t) acc[t] = v0 * load(x0 + 8 * t);
+    for (int j = b + 1; j < e; ++j) {
+      const double v = s.value[j];
+      const double* x = in + static_cast<long>(s.index[j]) * stride + l0;
+      for (int t = 0; t < K; ++t) acc[t] += v * load(x + 8 * t);
+    }
+    for (int t = 0; t < K; ++t) store(o + l0 + 8 * t, acc[t]);
+  }
+
   void apply(const double* in, double* out, long stride, int n) const {
-    const int nt = n - n % kTile;
+    const int n_wide = n - n % (8 * kWide);
+    const int n_vec = n - n % 8;
     for (int r = 0; r < rows; ++r) {
       double* o = out + r * stride;
       const int b = s.ptr[r], e = s.ptr[r + 1];
@@ -65,24 +91,16 @@ struct EulerSimulator::Sparse {
         std::fill(o, o + n, 0.0);
         continue;
       }
-      const double v0 = s.value[b];
-      const double* x0 = in + static_cast<long>(s.index[b]) * stride;
-      for (int l0 = 0; l0 < nt; l0 += kTile) {
-        double acc[kTile];
-        for (int t = 0; t < kTile; ++t) acc[t] = v0 * x0[l0 + t];
-        for (int j = b + 1; j < e; ++j) {
-          const double v = s.value[j];
-          const double* x = in + static_cast<long>(s.index[j]) * stride + l0;
-          for (int t = 0; t < kTile; ++t) acc[t] += v * x[t];
-        }
-        for (int t = 0; t < kTile; ++t) o[l0 + t] = acc[t];
-      }
-      if (nt < n) {
-        for (int l = nt; l < n; ++l) o[l] = v0 * x0[l];
+      for (int l0 = 0; l0 < n_wide; l0 += 8 * kWide) tile<kWide>(in, o, stride, b, e, l0);
+      for (int l0 = n_wide; l0 < n_vec; l0 += 8) tile<1>(in, o, stride, b, e, l0);
+      if (n_vec < n) {
+        const double v0 = s.value[b];
+        const double* x0 = in + static_cast<long>(s.index[b]) * stride;
+        for (int l = n_vec; l < n; ++l) o[l] = v0 * x0[l];
         for (int j = b + 1; j < e; ++j) {
           const double v = s.value[j];
           const double* x = in + static_cast<long>(s.index[j]) * stride;
-          for (int l = nt; l < n; ++l) o[l] += v * x[l];
+          for (int l = n_vec; l < n; ++l) o[l] += v * x[l];
         }
       }
     }
@@ -137,7 +155,6 @@ std::unique_ptr<EulerWorkspace> EulerSimulator::make_workspace() const {
   ws->s_cur.assign(rows * b, 0.0);
   ws->s_nxt.assign(rows * b, 0.0);
   ws->z.assign(std::max(md.lines, 1) * b, 0.0);
-  ws->arg.assign(std::max(md.lines, 1) * b, 0.0);
   ws->f_prev.assign(md.m * b, 0.0);
   ws->f_next.assign(md.m * b, 0.0);
   ws->signals.assign(kNumSignals * md.m * b, 0.0);
@@ -190,20 +207,23 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   double* const f_next = ws.f_next.data();
   double* const sig = ws.signals.data();
   double* const z = ws.z.data();
-  double* const arg = ws.arg.data();
 
   // f at sample 0 (x_0 = 0, but computed the same way as every later sample).
   cy_->apply(s, f_prev, B, active);
   for (int g = 0; g < m; ++g)
     for (int l = 0; l < active; ++l) f_prev[g * B + l] = 50.0 + f_prev[g * B + l] * kInvTwoPi;
 
-  // Lane l's steps are fetched into its own row of w_lane ([lane][step·channel]) and then
-  // transposed into w_chunk ([step·channel][lane]) with the lane index innermost: the writes are
+  // A source with a lane-major path (the random generator) writes w_chunk ([step·channel][lane])
+  // itself. Otherwise lane l's steps are fetched into its own row of w_lane ([lane][step·channel])
+  // and then transposed into w_chunk ([step·channel][lane]) with the lane index innermost: the writes are
   // contiguous and the reads revisit the same B cache lines, where a per-lane scatter with stride
   // B would touch a new line on every store (it cost ~20 % of the step loop).
   const long lane_len = chunk * nc;
   auto fill_chunk = [&](long k0) {
     const long len = std::min(chunk, N - k0);
+    chunk_k0 = k0;
+    if (source.fill_lanes(std::span<const long>(ws.scenario.data(), active), k0, len, ws.w_chunk.data(), B))
+      return;
     for (int l = 0; l < active; ++l)
       source.fill(ws.scenario[l], k0, len, std::span<double>(ws.w_lane.data() + l * lane_len, len * nc));
     for (long tc = 0; tc < len * nc; ++tc) {
@@ -211,7 +231,6 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
       const double* src = ws.w_lane.data() + tc;
       for (int l = 0; l < active; ++l) dst[l] = src[l * lane_len];
     }
-    chunk_k0 = k0;
   };
 
   // z_k, zmax_k and (unless linear) v_k from the x rows of s; writes v into s's v rows.
@@ -226,16 +245,9 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
       }
     }
     if (options_.linear_only) return;
-    for (int ln = 0; ln < nl; ++ln) {
-      const double* zr = z + ln * B;
-      double* ar = arg + ln * B;
-      const double ph = md.phi_star[ln];
-      for (int l = 0; l < active; ++l) ar[l] = ph + zr[l];
-      double* vr = s_rows + (nx + ln) * B;
-      fast_sin_span(ar, vr, static_cast<std::size_t>(active));
-      const double sp = sin_phi_[ln], cp = cos_phi_[ln];
-      for (int l = 0; l < active; ++l) vr[l] = (vr[l] - sp) - cp * zr[l];
-    }
+    for (int ln = 0; ln < nl; ++ln)
+      lure_sine_span(z + ln * B, md.phi_star[ln], sin_phi_[ln], cos_phi_[ln], s_rows + (nx + ln) * B,
+                     static_cast<std::size_t>(active));
   };
 
   auto remove_lane = [&](int l, LaneEnd how, long samples) {

@@ -55,9 +55,10 @@ inline double words_to_w(std::uint32_t hi, std::uint32_t lo) {
   return static_cast<double>(m) * 0x1p-52;
 }
 
-// kLanes independent Philox4x32-10 blocks at once, counters (in0[q], in1[q], x2c, x3c), turned
-// into values: vals[2q] = w of words (0, 1) of block q (the even channel of its pair) and
-// vals[2q + 1] = w of words (2, 3) (the odd channel). The generator is on the Euler step's
+// kLanes independent Philox4x32-10 blocks at once, counters (in0[q], in1[q], in2[q], in3[q]),
+// turned into values: the even channel of block q's pair is w of words (0, 1), the odd channel w of
+// words (2, 3). Interleaved (kSplit false, for fill()): vals[2q] even, vals[2q + 1] odd. Split
+// (kSplit true, for fill_lanes(), where q is a lane): vals[q] even, vals[kLanes + q] odd. The generator is on the Euler step's
 // critical path (docs/scenarios.md, "Cost"). A block is a chain of 10 dependent rounds, so the
 // vector paths keep several vectors in flight: each 32-bit word sits in a 64-bit lane, the
 // 32×32→64 products are vpmuludq (which reads only the low 32 bits of a lane, so the high bits
@@ -69,9 +70,10 @@ constexpr int kLanes = 32;
 // idiom of the cvt/permute intrinsics); nothing here is uninitialised.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
+template <bool kSplit>
 void philox_values(const std::uint32_t* __restrict in0, const std::uint32_t* __restrict in1,
-                   std::uint32_t x2c, std::uint32_t x3c, std::uint32_t k0, std::uint32_t k1,
-                   double* __restrict vals) {
+                   const std::uint32_t* __restrict in2, const std::uint32_t* __restrict in3,
+                   std::uint32_t k0, std::uint32_t k1, double* __restrict vals) {
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
   constexpr int V = kLanes / 8;  // 8 blocks per 512-bit vector
   const __m512i m0 = _mm512_set1_epi64(kPhiloxM0), m1 = _mm512_set1_epi64(kPhiloxM1);
@@ -79,8 +81,8 @@ void philox_values(const std::uint32_t* __restrict in0, const std::uint32_t* __r
   for (int h = 0; h < V; ++h) {
     x0[h] = _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(in0 + 8 * h)));
     x1[h] = _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(in1 + 8 * h)));
-    x2[h] = _mm512_set1_epi64(x2c);
-    x3[h] = _mm512_set1_epi64(x3c);
+    x2[h] = _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(in2 + 8 * h)));
+    x3[h] = _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(in3 + 8 * h)));
   }
   for (int r = 0; r < 10; ++r) {
     if (r > 0) {
@@ -112,8 +114,13 @@ void philox_values(const std::uint32_t* __restrict in0, const std::uint32_t* __r
   };
   for (int h = 0; h < V; ++h) {
     const __m512d even = to_w(x0[h], x1[h]), odd = to_w(x2[h], x3[h]);
-    _mm512_storeu_pd(vals + 16 * h, _mm512_permutex2var_pd(even, lo_idx, odd));
-    _mm512_storeu_pd(vals + 16 * h + 8, _mm512_permutex2var_pd(even, hi_idx, odd));
+    if constexpr (kSplit) {
+      _mm512_storeu_pd(vals + 8 * h, even);
+      _mm512_storeu_pd(vals + kLanes + 8 * h, odd);
+    } else {
+      _mm512_storeu_pd(vals + 16 * h, _mm512_permutex2var_pd(even, lo_idx, odd));
+      _mm512_storeu_pd(vals + 16 * h + 8, _mm512_permutex2var_pd(even, hi_idx, odd));
+    }
   }
 #elif defined(__AVX2__)
   constexpr int V = kLanes / 4;  // 4 blocks per 256-bit vector
@@ -122,8 +129,8 @@ void philox_values(const std::uint32_t* __restrict in0, const std::uint32_t* __r
   for (int h = 0; h < V; ++h) {
     x0[h] = _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in0 + 4 * h)));
     x1[h] = _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in1 + 4 * h)));
-    x2[h] = _mm256_set1_epi64x(x2c);
-    x3[h] = _mm256_set1_epi64x(x3c);
+    x2[h] = _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in2 + 4 * h)));
+    x3[h] = _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in3 + 4 * h)));
   }
   for (int r = 0; r < 10; ++r) {
     if (r > 0) {
@@ -149,16 +156,18 @@ void philox_values(const std::uint32_t* __restrict in0, const std::uint32_t* __r
     _mm256_store_si256(reinterpret_cast<__m256i*>(w3), x3[h]);
     for (int l = 0; l < 4; ++l) {
       const int q = 4 * h + l;
-      vals[2 * q] = words_to_w(static_cast<std::uint32_t>(w0[l]), static_cast<std::uint32_t>(w1[l]));
-      vals[2 * q + 1] = words_to_w(static_cast<std::uint32_t>(w2[l]), static_cast<std::uint32_t>(w3[l]));
+      const double even = words_to_w(static_cast<std::uint32_t>(w0[l]), static_cast<std::uint32_t>(w1[l]));
+      const double odd = words_to_w(static_cast<std::uint32_t>(w2[l]), static_cast<std::uint32_t>(w3[l]));
+      vals[kSplit ? q : 2 * q] = even;
+      vals[kSplit ? kLanes + q : 2 * q + 1] = odd;
     }
   }
 #else
   for (int q = 0; q < kLanes; ++q) {
     std::uint32_t r[4];
-    philox(in0[q], in1[q], x2c, x3c, k0, k1, r);
-    vals[2 * q] = words_to_w(r[0], r[1]);
-    vals[2 * q + 1] = words_to_w(r[2], r[3]);
+    philox(in0[q], in1[q], in2[q], in3[q], k0, k1, r);
+    vals[kSplit ? q : 2 * q] = words_to_w(r[0], r[1]);
+    vals[kSplit ? kLanes + q : 2 * q + 1] = words_to_w(r[2], r[3]);
   }
 #endif
 }
@@ -283,8 +292,10 @@ class RandomSource final : public ScenarioSource {
     const long j0 = k0 / hold_, j1 = (k0 + len - 1) / hold_;
     auto row_of = [&](long j) { return j == j0 ? 0 : j * hold_ - k0; };
     const long np = static_cast<long>(pairs_.word.size());
-    alignas(64) std::uint32_t c0[kLanes], c1[kLanes];
+    alignas(64) std::uint32_t c0[kLanes], c1[kLanes], c2[kLanes], c3[kLanes];
     alignas(64) double vals[2 * kLanes];
+    std::fill(c2, c2 + kLanes, x2);
+    std::fill(c3, c3 + kLanes, x3);
     // A row's values: vals[2a + h] is channel first[a] + h; when every channel is active that is
     // channel 2a + h itself, so the row is a plain copy.
     auto write_row = [&](double* row, const double* v) {
@@ -298,7 +309,7 @@ class RandomSource final : public ScenarioSource {
       const long R = rows_per_call_;
       for (long jb = j0; jb <= j1; jb += R) {
         for (int q = 0; q < kLanes; ++q) c0[q] = static_cast<std::uint32_t>(jb) + row_of_lane_[q];
-        philox_values(c0, pair_of_lane_, x2, x3, key0_, key1_, vals);
+        philox_values<false>(c0, pair_of_lane_, c2, c3, key0_, key1_, vals);
         const long nr = std::min(R, j1 - jb + 1);
         for (long t = 0; t < nr; ++t) write_row(base + row_of(jb + t) * nc, vals + 2 * t * np);
       }
@@ -313,7 +324,7 @@ class RandomSource final : public ScenarioSource {
             c0[q] = static_cast<std::uint32_t>(j);
             c1[q] = q < na ? pairs_.word[a0 + q] : 0u;
           }
-          philox_values(c0, c1, x2, x3, key0_, key1_, vals);
+          philox_values<false>(c0, c1, c2, c3, key0_, key1_, vals);
           for (int a = 0; a < na; ++a) {
             const unsigned msk = pairs_.mask[a0 + a];
             double* dst = row + pairs_.first[a0 + a];
@@ -330,6 +341,56 @@ class RandomSource final : public ScenarioSource {
         for (long rr = r0 + 1; rr < r1; ++rr) std::copy(src, src + nc, base + rr * nc);
       }
     }
+  }
+
+  bool fill_lanes(std::span<const long> scenarios, long k0, long len, double* out,
+                  long stride) const override {
+    const long n = static_cast<long>(scenarios.size());
+    for (long l = 0; l < n; ++l) check_fill_args(*this, scenarios[l], k0, len, static_cast<std::size_t>(len * channels_));
+    if (stride < n)
+      throw std::out_of_range("ScenarioSource::fill_lanes: stride " + std::to_string(stride) +
+                              " < " + std::to_string(n) + " lanes");
+    if (len == 0 || n == 0) return true;
+    const long nc = channels_;
+    auto lanes_of = [&](long t, long c) { return out + (t * nc + c) * stride; };
+    if (!pairs_.all_active)
+      for (long r = 0; r < len * nc; ++r) std::fill(out + r * stride, out + r * stride + n, 0.0);
+    const long j0 = k0 / hold_, j1 = (k0 + len - 1) / hold_;
+    auto row_of = [&](long j) { return j == j0 ? 0 : j * hold_ - k0; };
+    const long np = static_cast<long>(pairs_.word.size());
+    // The kLanes blocks of a call are one (interval, pair) item for kLanes scenarios: the counter
+    // words 0 and 1 are shared, 2 and 3 are each lane's scenario index, and the even and odd
+    // values come out as two runs of lanes, stored straight into their channel rows.
+    alignas(64) std::uint32_t c0[kLanes], c1[kLanes], c2[kLanes], c3[kLanes];
+    alignas(64) double vals[2 * kLanes];
+    for (long g0 = 0; g0 < n; g0 += kLanes) {
+      const int cnt = static_cast<int>(std::min<long>(kLanes, n - g0));
+      for (int q = 0; q < kLanes; ++q) {
+        const auto i = static_cast<std::uint64_t>(q < cnt ? scenarios[g0 + q] : 0);
+        c2[q] = static_cast<std::uint32_t>(i);
+        c3[q] = static_cast<std::uint32_t>(i >> 32);
+      }
+      for (long j = j0; j <= j1; ++j) {
+        const long t = row_of(j);
+        std::fill(c0, c0 + kLanes, static_cast<std::uint32_t>(j));
+        for (long a = 0; a < np; ++a) {
+          std::fill(c1, c1 + kLanes, pairs_.word[a]);
+          philox_values<true>(c0, c1, c2, c3, key0_, key1_, vals);
+          const unsigned msk = pairs_.mask[a];
+          const long c = pairs_.first[a];
+          if (msk & 1u) std::copy(vals, vals + cnt, lanes_of(t, c) + g0);
+          if (msk & 2u) std::copy(vals + kLanes, vals + kLanes + cnt, lanes_of(t, c + 1) + g0);
+        }
+      }
+    }
+    if (hold_ > 1) {
+      for (long jj = j0; jj <= j1; ++jj) {
+        const long r0 = row_of(jj), r1 = std::min(len, (jj + 1) * hold_ - k0);
+        for (long rr = r0 + 1; rr < r1; ++rr)
+          for (long c = 0; c < nc; ++c) std::copy(lanes_of(r0, c), lanes_of(r0, c) + n, lanes_of(rr, c));
+      }
+    }
+    return true;
   }
 
  private:

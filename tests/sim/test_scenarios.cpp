@@ -184,6 +184,58 @@ TEST(RandomScenarios, EveryFillWindowMatchesTheScalarRecipe) {
   }
 }
 
+// The lane-major path of the simulator's blocks: every lane count around the generator's 32-lane
+// groups (a partial group, one full group, one and a bit), scenario indices out of order and past
+// 2³² (counter word 3), windows that start inside a hold interval, and inactive channels, against
+// the scalar recipe; a stride wider than the lane count leaves the padding untouched.
+TEST(RandomScenarios, LaneMajorFillMatchesTheScalarRecipeForAnyLaneSet) {
+  for (long hold : {1L, 4L}) {
+    for (const std::vector<int>& active : {std::vector<int>{}, std::vector<int>{0, 3, 4, 8}}) {
+      RandomScenarioOptions o;
+      o.seed = 0xfeedfacecafebeefULL;
+      o.channels = 9;
+      o.steps = 60;
+      o.hold_steps = hold;
+      o.active_channels = active;
+      const long count = (1L << 33) + 10;
+      auto src = make_random_scenarios(o, count);
+      for (long n : {1L, 7L, 32L, 33L, 70L}) {
+        std::vector<long> lanes;
+        for (long l = 0; l < n; ++l) lanes.push_back(l % 3 == 0 ? (1L << 32) + 5 * l : (97 * l) % 1000);
+        std::reverse(lanes.begin(), lanes.end());
+        const long stride = n + 3;
+        for (auto [k0, len] : {std::pair{0L, 60L}, std::pair{5L, 17L}, std::pair{59L, 1L}}) {
+          std::vector<double> out(static_cast<std::size_t>(len * 9 * stride), -7.0);
+          ASSERT_TRUE(src->fill_lanes(lanes, k0, len, out.data(), stride));
+          for (long k = k0; k < k0 + len; ++k)
+            for (int c = 0; c < 9; ++c) {
+              const bool on = active.empty() || std::count(active.begin(), active.end(), c) > 0;
+              const double* row = out.data() + ((k - k0) * 9 + c) * stride;
+              for (long l = 0; l < n; ++l)
+                ASSERT_EQ(row[l], on ? scenario_uniform(o.seed, lanes[l], k / hold, c) : 0.0)
+                    << "hold " << hold << " lanes " << n << " k0 " << k0 << " k " << k << " c " << c
+                    << " lane " << l;
+              for (long l = n; l < stride; ++l) ASSERT_EQ(row[l], -7.0) << "padding lane " << l;
+            }
+        }
+      }
+    }
+  }
+}
+
+TEST(RandomScenarios, LaneMajorFillRejectsOutOfRangeArguments) {
+  RandomScenarioOptions o;
+  o.channels = 2;
+  o.steps = 10;
+  auto src = make_random_scenarios(o, 3);
+  std::vector<double> w(2 * 10 * 4);
+  const std::vector<long> ok{0, 2}, bad{0, 3};
+  EXPECT_TRUE(src->fill_lanes(ok, 0, 10, w.data(), 4));
+  EXPECT_THROW(src->fill_lanes(bad, 0, 10, w.data(), 4), std::out_of_range);
+  EXPECT_THROW(src->fill_lanes(ok, 5, 6, w.data(), 4), std::out_of_range);
+  EXPECT_THROW(src->fill_lanes(ok, 0, 10, w.data(), 1), std::out_of_range);
+}
+
 // Uniform on [−1, 1): mean 0, E w² = 1/3, Var w² = 1/5 − 1/9 = 4/45, adjacent values
 // uncorrelated (E w_k w_{k+1} = 0, Var = 1/9), each of 10 equal bins has probability 1/10.
 // With n values the sample statistics have standard deviations sqrt(1/(3n)), sqrt(4/(45n)),

@@ -103,7 +103,7 @@ struct EulerCounters {
 struct EulerWorkspace {
   long stride = 0;  // lanes capacity B
   std::vector<double> s_cur, s_nxt;  // (nx + lines + channels) × B
-  std::vector<double> z, arg;        // lines × B
+  std::vector<double> z;             // lines × B
   std::vector<double> f_prev;        // m × B, f at sample k
   std::vector<double> f_next;        // m × B, f at sample k + 1
   std::vector<double> signals;       // kNumSignals·m × B

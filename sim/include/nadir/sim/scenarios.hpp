@@ -43,6 +43,17 @@ class ScenarioSource {
   /// (std::out_of_range otherwise: a programming error, not bad input). Thread-safe, no
   /// allocation; for a random source the values never depend on k0/len/count (prefix property).
   virtual void fill(long i, long k0, long len, std::span<double> out) const = 0;
+  /// Lane-major fill for a simulator block: writes w_k[c] of scenario scenarios[l], k in
+  /// [k0, k0 + len), into out[((k − k0)·channels() + c)·stride + l], the same values fill()
+  /// gives. Returns false, writing nothing, when the source has no such path (the caller then
+  /// uses fill() per scenario); the random source has one, which saves the caller a transpose.
+  /// Requires stride ≥ scenarios.size() and out to hold len·channels()·stride values;
+  /// std::out_of_range as for fill(). Thread-safe, no allocation.
+  virtual bool fill_lanes(std::span<const long> scenarios, long k0, long len, double* out,
+                          long stride) const {
+    (void)scenarios, (void)k0, (void)len, (void)out, (void)stride;
+    return false;
+  }
 };
 
 /// Streams: disjoint parts of the generator's counter space (docs/scenarios.md).
