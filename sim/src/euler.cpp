@@ -148,7 +148,9 @@ EulerSimulator& EulerSimulator::operator=(EulerSimulator&&) noexcept = default;
 std::unique_ptr<EulerWorkspace> EulerSimulator::make_workspace() const {
   const LureModel& md = *model_;
   auto ws = std::make_unique<EulerWorkspace>();
-  const long b = options_.batch_size;
+  // Lane capacity rounded up to whole 8-lane vectors: run_block computes on the active lanes
+  // padded to a multiple of 8 (see there).
+  const long b = (options_.batch_size + 7) / 8 * 8;
   const long rows = md.nx + md.lines + md.channels();
   const long chunk = std::min(options_.chunk_steps, options_.steps);
   ws->stride = b;
@@ -187,12 +189,20 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   int active = static_cast<int>(jobs.size());
   if (active == 0) return counters;
   counters.lanes = active;
+  // The arithmetic runs on `lanes` = active rounded up to a multiple of 8 (≤ B, a multiple of 8
+  // by make_workspace): a block of 4 lanes then costs one 8-lane vector operation per row instead
+  // of 4 scalar ones (refinements and audits run such blocks for whole horizons). The padding
+  // lanes have x = 0 and μ = 0, so they stay exactly at the equilibrium (no NaN, no subnormals),
+  // and no result reads them: lanes are independent, so the active lanes' bits do not change.
+  auto padded = [B](int a) { return static_cast<int>(std::min<long>(B, (a + 7) / 8 * 8)); };
+  int lanes = padded(active);
 
   for (int l = 0; l < active; ++l) {
     ws.mu[l] = jobs[l].mu;
     ws.job[l] = first_job + l;
     ws.scenario[l] = jobs[l].scenario;
   }
+  std::fill(ws.mu.begin() + active, ws.mu.begin() + lanes, 0.0);
   const long rows = nx + nl + nc;
   std::fill(ws.s_cur.begin(), ws.s_cur.begin() + rows * B, 0.0);  // x_0 = 0
   observer.begin_block(first_job, jobs);
@@ -209,9 +219,9 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   double* const z = ws.z.data();
 
   // f at sample 0 (x_0 = 0, but computed the same way as every later sample).
-  cy_->apply(s, f_prev, B, active);
+  cy_->apply(s, f_prev, B, lanes);
   for (int g = 0; g < m; ++g)
-    for (int l = 0; l < active; ++l) f_prev[g * B + l] = 50.0 + f_prev[g * B + l] * kInvTwoPi;
+    for (int l = 0; l < lanes; ++l) f_prev[g * B + l] = 50.0 + f_prev[g * B + l] * kInvTwoPi;
 
   // A source with a lane-major path (the random generator) writes w_chunk ([step·channel][lane])
   // itself. Otherwise lane l's steps are fetched into its own row of w_lane ([lane][step·channel])
@@ -235,11 +245,11 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
 
   // z_k, zmax_k and (unless linear) v_k from the x rows of s; writes v into s's v rows.
   auto line_terms = [&](double* s_rows, double* zmax_row) {
-    cz_->apply(s_rows, z, B, active);
-    std::fill(zmax_row, zmax_row + active, 0.0);
+    cz_->apply(s_rows, z, B, lanes);
+    std::fill(zmax_row, zmax_row + lanes, 0.0);
     for (int ln = 0; ln < nl; ++ln) {
       const double* zr = z + ln * B;
-      for (int l = 0; l < active; ++l) {
+      for (int l = 0; l < lanes; ++l) {
         const double a = std::fabs(zr[l]);
         zmax_row[l] = a > zmax_row[l] ? a : zmax_row[l];
       }
@@ -247,7 +257,7 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
     if (options_.linear_only) return;
     for (int ln = 0; ln < nl; ++ln)
       lure_sine_span(z + ln * B, md.phi_star[ln], sin_phi_[ln], cos_phi_[ln], s_rows + (nx + ln) * B,
-                     static_cast<std::size_t>(active));
+                     static_cast<std::size_t>(lanes));
   };
 
   auto remove_lane = [&](int l, LaneEnd how, long samples) {
@@ -265,7 +275,11 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
       ws.scenario[l] = ws.scenario[last];
       observer.move_lane(last, l);
     }
+    // Slot `last` becomes padding: back to the equilibrium with μ = 0 (see `lanes`).
+    for (long r = 0; r < nx; ++r) s[r * B + last] = 0.0;
+    ws.mu[last] = 0.0;
     --active;
+    lanes = padded(active);
   };
 
   double* const zmax_row = sig + (2 * m) * B;
@@ -278,23 +292,23 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
     for (int c = 0; c < nc; ++c) {
       double* wr = s + (nx + nl + c) * B;
       const double* src = wk + c * B;
-      for (int l = 0; l < active; ++l) wr[l] = ws.mu[l] * src[l];
+      for (int l = 0; l < lanes; ++l) wr[l] = ws.mu[l] * src[l];
     }
-    step_->apply(s, sn, B, active);  // x_{k+1}
-    cy_->apply(sn, f_next, B, active);
+    step_->apply(s, sn, B, lanes);  // x_{k+1}
+    cy_->apply(sn, f_next, B, lanes);
     for (int g = 0; g < m; ++g) {
       double* fn = f_next + g * B;
       const double* fp = f_prev + g * B;
       double* fs = sig + g * B;
       double* rs = sig + (m + g) * B;
-      for (int l = 0; l < active; ++l) {
+      for (int l = 0; l < lanes; ++l) {
         fn[l] = 50.0 + fn[l] * kInvTwoPi;
         fs[l] = fp[l];
         rs[l] = (fn[l] - fp[l]) / dt;
       }
     }
     for (int g = 1; g < m; ++g)
-      std::copy(zmax_row, zmax_row + active, sig + (2 * m + g) * B);
+      std::copy(zmax_row, zmax_row + lanes, sig + (2 * m + g) * B);
     // zmax was written into row 2m (generator 0); the loop above replicated it.
     SampleBlock blk{k, active, B, m, sig, s, z, wk};
     observer.on_sample(blk);

@@ -358,28 +358,59 @@ class RandomSource final : public ScenarioSource {
     const long j0 = k0 / hold_, j1 = (k0 + len - 1) / hold_;
     auto row_of = [&](long j) { return j == j0 ? 0 : j * hold_ - k0; };
     const long np = static_cast<long>(pairs_.word.size());
-    // The kLanes blocks of a call are one (interval, pair) item for kLanes scenarios: the counter
-    // words 0 and 1 are shared, 2 and 3 are each lane's scenario index, and the even and odd
-    // values come out as two runs of lanes, stored straight into their channel rows.
+    // A Philox call computes kLanes blocks. Each group of kLanes scenarios takes one call per
+    // (interval, pair): the counter words 0 and 1 are shared, 2 and 3 are each lane's scenario
+    // index, and the even and odd values come out as two runs of lanes, stored straight into
+    // their channel rows. The last, partial group (a block after early stops, a refinement's few
+    // lanes) instead packs (interval, lane) items into the calls, so a handful of lanes does not
+    // leave most of every call unused.
     alignas(64) std::uint32_t c0[kLanes], c1[kLanes], c2[kLanes], c3[kLanes];
     alignas(64) double vals[2 * kLanes];
-    for (long g0 = 0; g0 < n; g0 += kLanes) {
-      const int cnt = static_cast<int>(std::min<long>(kLanes, n - g0));
+    auto store = [&](long a, long t, long l0, long count) {
+      const unsigned msk = pairs_.mask[a];
+      const long c = pairs_.first[a];
+      if (msk & 1u) std::copy(vals, vals + count, lanes_of(t, c) + l0);
+      if (msk & 2u) std::copy(vals + kLanes, vals + kLanes + count, lanes_of(t, c + 1) + l0);
+    };
+    const long n_full = n - n % kLanes;
+    for (long g0 = 0; g0 < n_full; g0 += kLanes) {
       for (int q = 0; q < kLanes; ++q) {
-        const auto i = static_cast<std::uint64_t>(q < cnt ? scenarios[g0 + q] : 0);
+        const auto i = static_cast<std::uint64_t>(scenarios[g0 + q]);
         c2[q] = static_cast<std::uint32_t>(i);
         c3[q] = static_cast<std::uint32_t>(i >> 32);
       }
       for (long j = j0; j <= j1; ++j) {
-        const long t = row_of(j);
         std::fill(c0, c0 + kLanes, static_cast<std::uint32_t>(j));
         for (long a = 0; a < np; ++a) {
           std::fill(c1, c1 + kLanes, pairs_.word[a]);
           philox_values<true>(c0, c1, c2, c3, key0_, key1_, vals);
-          const unsigned msk = pairs_.mask[a];
-          const long c = pairs_.first[a];
-          if (msk & 1u) std::copy(vals, vals + cnt, lanes_of(t, c) + g0);
-          if (msk & 2u) std::copy(vals + kLanes, vals + kLanes + cnt, lanes_of(t, c + 1) + g0);
+          store(a, row_of(j), g0, kLanes);
+        }
+      }
+    }
+    if (n_full < n) {
+      const long cnt = n - n_full, items = (j1 - j0 + 1) * cnt;
+      alignas(64) long offset[kLanes];  // item q's place: row_of(j)·nc·stride + lane
+      for (long a = 0; a < np; ++a) {
+        std::fill(c1, c1 + kLanes, pairs_.word[a]);
+        const unsigned msk = pairs_.mask[a];
+        const long c = pairs_.first[a];
+        for (long it0 = 0; it0 < items; it0 += kLanes) {
+          const int ni = static_cast<int>(std::min<long>(kLanes, items - it0));
+          long j = j0 + it0 / cnt, l = it0 % cnt;
+          for (int q = 0; q < kLanes; ++q) {
+            const auto i = static_cast<std::uint64_t>(q < ni ? scenarios[n_full + l] : 0);
+            c0[q] = static_cast<std::uint32_t>(j);
+            c2[q] = static_cast<std::uint32_t>(i);
+            c3[q] = static_cast<std::uint32_t>(i >> 32);
+            offset[q] = row_of(j) * nc * stride + n_full + l;
+            if (++l == cnt) l = 0, ++j;
+          }
+          philox_values<true>(c0, c1, c2, c3, key0_, key1_, vals);
+          if (msk & 1u)
+            for (int q = 0; q < ni; ++q) out[offset[q] + c * stride] = vals[q];
+          if (msk & 2u)
+            for (int q = 0; q < ni; ++q) out[offset[q] + (c + 1) * stride] = vals[kLanes + q];
         }
       }
     }
