@@ -60,20 +60,30 @@ class MonitorObserver final : public sim::StepObserver {
   MonitorObserver(const stl::Program& program, int m, int lanes, double eps, bool early_stop,
                   std::span<CheckResult> results)
       : mon_(program, m, lanes), eps_(eps), early_stop_(early_stop), results_(results) {}
+  // The monitor runs on the simulator's padded lanes (SampleBlock::lanes), so its loops stay
+  // whole vectors too; only lanes below `active` are ever asked for a verdict.
   void begin_block(long first_job, std::span<const sim::LaneJob> jobs) override {
     (void)first_job;
-    mon_.reset(static_cast<int>(jobs.size()));
+    lanes_ = sim::padded_lanes(static_cast<int>(jobs.size()));
+    mon_.reset(lanes_);
   }
-  void on_sample(const sim::SampleBlock& b) override { mon_.push(b.signals, b.stride, b.active); }
+  void on_sample(const sim::SampleBlock& b) override {
+    lanes_ = b.lanes;
+    mon_.push(b.signals, b.stride, b.lanes);
+  }
   bool lane_decided(int lane) const override { return early_stop_ && mon_.decided(lane, eps_); }
   void end_lane(int lane, long job, sim::LaneEnd how, long samples) override {
     results_[job] = verdict_of(mon_, lane, eps_, how, samples);
   }
   void move_lane(int src, int dst) override { mon_.move_lane(src, dst); }
-  void finish(int active) override { mon_.finish(active); }
+  void finish(int active) override {
+    (void)active;
+    mon_.finish(lanes_);
+  }
 
  private:
   stl::BatchMonitor mon_;
+  int lanes_ = 0;
   double eps_;
   bool early_stop_;
   std::span<CheckResult> results_;
@@ -254,7 +264,7 @@ CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
     throw std::invalid_argument("Checker::check: results shorter than jobs");
   if (options_.integrator == Integrator::kEuler) {
     const sim::EulerCounters c = euler_->run(source_, jobs, [&] {
-      return std::make_unique<MonitorObserver>(program_, model_.m, options_.euler.batch_size,
+      return std::make_unique<MonitorObserver>(program_, model_.m, sim::padded_lanes(options_.euler.batch_size),
                                                options_.eps, options_.early_stop, results);
     });
     counters.simulations = c.lanes;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -150,7 +151,7 @@ std::unique_ptr<EulerWorkspace> EulerSimulator::make_workspace() const {
   auto ws = std::make_unique<EulerWorkspace>();
   // Lane capacity rounded up to whole 8-lane vectors: run_block computes on the active lanes
   // padded to a multiple of 8 (see there).
-  const long b = (options_.batch_size + 7) / 8 * 8;
+  const long b = padded_lanes(options_.batch_size);
   const long rows = md.nx + md.lines + md.channels();
   const long chunk = std::min(options_.chunk_steps, options_.steps);
   ws->stride = b;
@@ -189,13 +190,13 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   int active = static_cast<int>(jobs.size());
   if (active == 0) return counters;
   counters.lanes = active;
-  // The arithmetic runs on `lanes` = active rounded up to a multiple of 8 (≤ B, a multiple of 8
-  // by make_workspace): a block of 4 lanes then costs one 8-lane vector operation per row instead
+  // The arithmetic runs on `lanes` = padded_lanes(active) (≤ B, itself padded by make_workspace): a block of 4 lanes then costs one 8-lane vector operation per row instead
   // of 4 scalar ones (refinements and audits run such blocks for whole horizons). The padding
   // lanes have x = 0 and μ = 0, so they stay exactly at the equilibrium (no NaN, no subnormals),
   // and no result reads them: lanes are independent, so the active lanes' bits do not change.
-  auto padded = [B](int a) { return static_cast<int>(std::min<long>(B, (a + 7) / 8 * 8)); };
-  int lanes = padded(active);
+  if (B % kLaneVector != 0)
+    throw std::logic_error("Euler simulator: workspace stride is not a whole number of vectors");
+  int lanes = padded_lanes(active);
 
   for (int l = 0; l < active; ++l) {
     ws.mu[l] = jobs[l].mu;
@@ -279,7 +280,7 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
     for (long r = 0; r < nx; ++r) s[r * B + last] = 0.0;
     ws.mu[last] = 0.0;
     --active;
-    lanes = padded(active);
+    lanes = padded_lanes(active);
   };
 
   double* const zmax_row = sig + (2 * m) * B;
@@ -310,7 +311,7 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
     for (int g = 1; g < m; ++g)
       std::copy(zmax_row, zmax_row + lanes, sig + (2 * m + g) * B);
     // zmax was written into row 2m (generator 0); the loop above replicated it.
-    SampleBlock blk{k, active, B, m, sig, s, z, wk};
+    SampleBlock blk{k, active, B, m, sig, s, z, wk, lanes};
     observer.on_sample(blk);
     counters.lane_steps += active;
     std::swap(s, sn);
@@ -331,11 +332,11 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   if (active > 0) {
     // Final sample N: rocof repeats the backward difference f(N) − f(N−1).
     line_terms(s, zmax_row);
-    for (int g = 0; g < m; ++g) std::copy(f_prev + g * B, f_prev + g * B + active, sig + g * B);
+    for (int g = 0; g < m; ++g) std::copy(f_prev + g * B, f_prev + g * B + lanes, sig + g * B);
     // rows m..2m−1 still hold rocof_{N−1} from the last step: kept as the value at N.
     for (int g = 1; g < m; ++g)
-      std::copy(zmax_row, zmax_row + active, sig + (2 * m + g) * B);
-    SampleBlock blk{N, active, B, m, sig, s, z, nullptr};
+      std::copy(zmax_row, zmax_row + lanes, sig + (2 * m + g) * B);
+    SampleBlock blk{N, active, B, m, sig, s, z, nullptr, lanes};
     observer.on_sample(blk);
     for (int l = active - 1; l >= 0; --l) {
       bool finite = true;

@@ -389,24 +389,26 @@ class RandomSource final : public ScenarioSource {
       }
     }
     if (n_full < n) {
+      // Item q of a call is (interval j, lane l); its counters and place are laid out once and
+      // serve every pair.
       const long cnt = n - n_full, items = (j1 - j0 + 1) * cnt;
       alignas(64) long offset[kLanes];  // item q's place: row_of(j)·nc·stride + lane
-      for (long a = 0; a < np; ++a) {
-        std::fill(c1, c1 + kLanes, pairs_.word[a]);
-        const unsigned msk = pairs_.mask[a];
-        const long c = pairs_.first[a];
-        for (long it0 = 0; it0 < items; it0 += kLanes) {
-          const int ni = static_cast<int>(std::min<long>(kLanes, items - it0));
-          long j = j0 + it0 / cnt, l = it0 % cnt;
-          for (int q = 0; q < kLanes; ++q) {
-            const auto i = static_cast<std::uint64_t>(q < ni ? scenarios[n_full + l] : 0);
-            c0[q] = static_cast<std::uint32_t>(j);
-            c2[q] = static_cast<std::uint32_t>(i);
-            c3[q] = static_cast<std::uint32_t>(i >> 32);
-            offset[q] = row_of(j) * nc * stride + n_full + l;
-            if (++l == cnt) l = 0, ++j;
-          }
+      for (long it0 = 0; it0 < items; it0 += kLanes) {
+        const int ni = static_cast<int>(std::min<long>(kLanes, items - it0));
+        long j = j0 + it0 / cnt, l = it0 % cnt;
+        for (int q = 0; q < kLanes; ++q) {
+          const auto i = static_cast<std::uint64_t>(q < ni ? scenarios[n_full + l] : 0);
+          c0[q] = static_cast<std::uint32_t>(j);
+          c2[q] = static_cast<std::uint32_t>(i);
+          c3[q] = static_cast<std::uint32_t>(i >> 32);
+          offset[q] = row_of(j) * nc * stride + n_full + l;
+          if (++l == cnt) l = 0, ++j;
+        }
+        for (long a = 0; a < np; ++a) {
+          std::fill(c1, c1 + kLanes, pairs_.word[a]);
           philox_values<true>(c0, c1, c2, c3, key0_, key1_, vals);
+          const unsigned msk = pairs_.mask[a];
+          const long c = pairs_.first[a];
           if (msk & 1u)
             for (int q = 0; q < ni; ++q) out[offset[q] + c * stride] = vals[q];
           if (msk & 2u)

@@ -60,6 +60,11 @@ const char* to_string(LaneEnd end);
 inline constexpr const char* kSignalNames[] = {"f", "rocof", "zmax"};
 inline constexpr int kNumSignals = 3;
 
+/// The simulator computes whole vectors of kLaneVector lanes: a block's active lanes are padded
+/// to padded_lanes(active) ≤ the workspace stride (itself padded_lanes(batch_size)).
+inline constexpr int kLaneVector = 8;
+inline constexpr int padded_lanes(int n) { return (n + kLaneVector - 1) / kLaneVector * kLaneVector; }
+
 /// What the observer sees at sample k for the active lanes [0, active).
 /// Row r of a buffer starts at ptr + r * stride; lane l is entry l of each row.
 struct SampleBlock {
@@ -71,6 +76,10 @@ struct SampleBlock {
   const double* x = nullptr;        ///< nx rows: the state x_k
   const double* z = nullptr;        ///< lines rows: z_k = C_z x_k (rad)
   const double* w = nullptr;        ///< channels rows: normalised w_k (null at k = N)
+  /// padded_lanes(active) ≤ stride: the signals of lanes [active, lanes) are computed too (padding
+  /// held at the equilibrium, or a lane's leftovers after it ended: finite or NaN, never a
+  /// scenario). An observer may process them to keep its loops whole-vector; none may report them.
+  int lanes = 0;
 };
 
 /// Receives the samples of one block of lanes. One observer per worker thread.
