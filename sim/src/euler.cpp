@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -190,10 +191,11 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   int active = static_cast<int>(jobs.size());
   if (active == 0) return counters;
   counters.lanes = active;
-  // The arithmetic runs on `lanes` = padded_lanes(active) (≤ B, itself padded by make_workspace): a block of 4 lanes then costs one 8-lane vector operation per row instead
-  // of 4 scalar ones (refinements and audits run such blocks for whole horizons). The padding
-  // lanes have x = 0 and μ = 0, so they stay exactly at the equilibrium (no NaN, no subnormals),
-  // and no result reads them: lanes are independent, so the active lanes' bits do not change.
+  // The arithmetic runs on `lanes` = padded_lanes(active) (≤ B, itself padded by
+  // make_workspace): a block of 4 lanes then costs one 8-lane vector operation per row instead of
+  // 4 scalar ones (refinements and audits run such blocks for whole horizons). The padding lanes
+  // have x = 0 and μ = 0, so they stay exactly at the equilibrium (no NaN, no subnormals), and no
+  // result reads them: lanes are independent, so the active lanes' bits do not change.
   if (B % kLaneVector != 0)
     throw std::logic_error("Euler simulator: workspace stride is not a whole number of vectors");
   int lanes = padded_lanes(active);
@@ -226,9 +228,9 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
 
   // A source with a lane-major path (the random generator) writes w_chunk ([step·channel][lane])
   // itself. Otherwise lane l's steps are fetched into its own row of w_lane ([lane][step·channel])
-  // and then transposed into w_chunk ([step·channel][lane]) with the lane index innermost: the writes are
-  // contiguous and the reads revisit the same B cache lines, where a per-lane scatter with stride
-  // B would touch a new line on every store (it cost ~20 % of the step loop).
+  // and then transposed into w_chunk with the lane index innermost: the writes are contiguous and
+  // the reads revisit the same B cache lines, where a per-lane scatter with stride B would touch
+  // a new line on every store (it cost ~20 % of the step loop).
   const long lane_len = chunk * nc;
   auto fill_chunk = [&](long k0) {
     const long len = std::min(chunk, N - k0);
@@ -363,7 +365,12 @@ EulerCounters EulerSimulator::run(const ScenarioSource& source, std::span<const 
   // audit's 50): split them evenly over the workers instead, so no core idles. Lanes are
   // bit-identical whatever block they land in, so this changes no result.
   const long n = static_cast<long>(jobs.size());
-  const long workers_max = std::max(1, tbb::this_task_arena::max_concurrency());
+  // The arena's concurrency does not see a global_control limit (`--threads 1` still reports the
+  // machine's 2 here), which split a 7-job refinement into two padded blocks on one thread.
+  const long workers_max = std::max<long>(
+      1, std::min<long>(tbb::this_task_arena::max_concurrency(),
+                        static_cast<long>(tbb::global_control::active_value(
+                            tbb::global_control::max_allowed_parallelism))));
   long B = options_.batch_size;
   if (n < B * workers_max) B = std::max(1L, (n + workers_max - 1) / workers_max);
   const long nblocks = (n + B - 1) / B;

@@ -235,6 +235,52 @@ TEST(EulerSimulator, EarlyStopCompactsWithoutChangingOtherLanes) {
   }
 }
 
+// A block of 3 lanes computes one vector of 8: SampleBlock::lanes says so, the workspace stride
+// holds it, and the 5 padding lanes sit exactly at the equilibrium (f = 50 Hz, RoCoF 0, zmax 0,
+// x = 0) at every sample, so an observer that processes them (the STL monitor does) sees no NaN.
+TEST(EulerSimulator, PaddingLanesOfASmallBlockStayAtTheEquilibrium) {
+  const LureModel md = testing::generator_ring(3);
+  EulerOptions opt;
+  opt.dt = 0.001;
+  opt.steps = 50;
+  opt.batch_size = 3;
+  const auto src = random_source(md, opt.steps, 3);
+  struct PadCheck final : StepObserver {
+    const LureModel* md = nullptr;
+    long samples = 0;
+    void begin_block(long, std::span<const LaneJob>) override {}
+    void on_sample(const SampleBlock& b) override {
+      ++samples;
+      ASSERT_EQ(b.active, 3);
+      ASSERT_EQ(b.lanes, 8);
+      ASSERT_GE(b.stride, 8);
+      for (int l = b.active; l < b.lanes; ++l) {
+        for (int g = 0; g < b.m; ++g) {
+          ASSERT_EQ(b.signals[g * b.stride + l], 50.0) << "f, lane " << l;
+          ASSERT_EQ(b.signals[(b.m + g) * b.stride + l], 0.0) << "rocof, lane " << l;
+          ASSERT_EQ(b.signals[(2 * b.m + g) * b.stride + l], 0.0) << "zmax, lane " << l;
+        }
+        for (int r = 0; r < md->nx; ++r) ASSERT_EQ(b.x[r * b.stride + l], 0.0) << "x, lane " << l;
+      }
+    }
+    bool lane_decided(int) const override { return false; }
+    void end_lane(int, long, LaneEnd, long) override {}
+    void move_lane(int, int) override {}
+    void finish(int) override {}
+  };
+  EulerSimulator sim(md, opt);
+  PadCheck* seen = nullptr;
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  sim.run(*src, std::vector<LaneJob>{{0, 2.0}, {1, 2.0}, {2, 2.0}}, [&] {
+    auto o = std::make_unique<PadCheck>();
+    o->md = &md;
+    seen = o.get();
+    return o;
+  });
+  ASSERT_NE(seen, nullptr);
+  EXPECT_EQ(seen->samples, opt.steps + 1);
+}
+
 TEST(EulerSimulator, DivergingScenarioStopsAloneWithStatus) {
   // Δt far beyond the stability limit with the check overridden: the μ = 1 lane blows up to
   // Inf/NaN, the μ = 0 lane stays at the equilibrium and completes.
