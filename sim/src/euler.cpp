@@ -362,7 +362,7 @@ EulerCounters EulerSimulator::run(const ScenarioSource& source, std::span<const 
   };
   tbb::enumerable_thread_specific<Worker> workers;
   // Fewer jobs than would fill every worker's block (a threshold refinement's 7 lanes, an
-  // audit's 50): split them evenly over the workers instead, so no core idles. Lanes are
+  // audit's 50): split them over the workers in shares of whole vectors (below). Lanes are
   // bit-identical whatever block they land in, so this changes no result.
   const long n = static_cast<long>(jobs.size());
   // The arena's concurrency does not see a global_control limit (`--threads 1` still reports the
@@ -372,7 +372,11 @@ EulerCounters EulerSimulator::run(const ScenarioSource& source, std::span<const 
                         static_cast<long>(tbb::global_control::active_value(
                             tbb::global_control::max_allowed_parallelism))));
   long B = options_.batch_size;
-  if (n < B * workers_max) B = std::max(1L, (n + workers_max - 1) / workers_max);
+  // Shares are whole 8-lane vectors: a block computes padded_lanes(its jobs) anyway, so 7 jobs
+  // stay one block (splitting them 4 + 3 made two threads compute a padded vector each, for the
+  // same wall time and twice the CPU a parallel caller such as `nadir screen` could use).
+  if (n < B * workers_max)
+    B = std::min<long>(B, padded_lanes(static_cast<int>((n + workers_max - 1) / workers_max)));
   const long nblocks = (n + B - 1) / B;
   tbb::parallel_for(tbb::blocked_range<long>(0, nblocks, 1), [&](const tbb::blocked_range<long>& r) {
     Worker& w = workers.local();
