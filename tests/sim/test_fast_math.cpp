@@ -56,19 +56,6 @@ TEST(FastSin, IsWithinTheDerivedUlpBoundsOfLongDoubleSine) {
   EXPECT_LE(worst, 4.0);
 }
 
-TEST(FastSin, SpanRecomputesArgumentsBeyondTheReductionRange) {
-  const std::vector<double> in{0.5, 1e6, -3e9, std::numeric_limits<double>::infinity(),
-                               std::numeric_limits<double>::quiet_NaN(), -2.0};
-  std::vector<double> out(in.size());
-  fast_sin_span(in.data(), out.data(), in.size());
-  EXPECT_EQ(out[0], fast_sin(0.5));
-  EXPECT_EQ(out[1], std::sin(1e6));
-  EXPECT_EQ(out[2], std::sin(-3e9));
-  EXPECT_TRUE(std::isnan(out[3]));
-  EXPECT_TRUE(std::isnan(out[4]));
-  EXPECT_EQ(out[5], fast_sin(-2.0));
-}
-
 // sin z − z and cos z − 1 by their Taylor series in long double: the terms fall factorially for
 // |z| ≤ π/4, so 30 terms leave a truncation far below long double's 2⁻⁶⁴.
 long double sin_minus_z(long double z) {

@@ -13,8 +13,7 @@
 // Accuracy (derived and measured against long-double sinl in tests/sim/test_fast_math.cpp): < 1 ulp
 // for |x| ≤ π/4, ≤ 4 ulp for |x| ≤ kFastSinMaxArg (measured worst 2.1 ulp: the reduced argument
 // is rounded and its tail, which fdlibm passes on, is dropped). Beyond that the reduction loses
-// bits, so callers use fast_sin_span(), which redoes such (rare, already diverging) arguments with
-// std::sin.
+// bits, so callers use std::sin there (rare, already diverging arguments).
 //
 // The simulator's step loop calls lure_sine_span(), which needs no reduction for line angles
 // within 45° of their equilibrium and falls back on fast_sin beyond.
@@ -105,6 +104,9 @@ inline double lure_sine_small(double z, double sp, double cp) {
 /// result does not depend on its neighbours.
 inline void lure_sine_span(const double* z, double phi, double sp, double cp, double* out,
                            std::size_t count) {
+  // Two simple loops rather than one: GCC vectorises the polynomial loop, and the range check as
+  // an integer OR-reduction on the bit patterns (for non-negative doubles, including +∞ and NaN,
+  // the IEEE bit pattern orders like the value), which a double max-reduction would not allow.
   for (std::size_t i = 0; i < count; ++i) out[i] = lure_sine_small(z[i], sp, cp);
   constexpr long long kAbsMask = 0x7fffffffffffffffLL;
   const long long limit = std::bit_cast<long long>(kLureSmallMaxArg);
@@ -119,24 +121,6 @@ inline void lure_sine_span(const double* z, double phi, double sp, double cp, do
         out[i] = (sx - sp) - cp * z[i];
       }
     }
-  }
-}
-
-/// out[i] = sin(in[i]) for i < count; in and out must not alias. Arguments beyond kFastSinMaxArg
-/// (and ±∞, NaN) are recomputed with std::sin so the result is always right.
-inline void fast_sin_span(const double* in, double* out, std::size_t count) {
-  // Two simple loops rather than one: GCC vectorises the sine loop, and the range check as an
-  // integer OR-reduction on the bit patterns (for non-negative doubles, including +∞ and NaN, the
-  // IEEE bit pattern orders like the value), which a double max-reduction would not allow.
-  for (std::size_t i = 0; i < count; ++i) out[i] = fast_sin(in[i]);
-  constexpr long long kAbsMask = 0x7fffffffffffffffLL;
-  const long long limit = std::bit_cast<long long>(kFastSinMaxArg);
-  long long out_of_range = 0;
-  for (std::size_t i = 0; i < count; ++i)
-    out_of_range |= static_cast<long long>((std::bit_cast<long long>(in[i]) & kAbsMask) > limit);
-  if (out_of_range) {
-    for (std::size_t i = 0; i < count; ++i)
-      if (std::fabs(in[i]) > kFastSinMaxArg) out[i] = std::sin(in[i]);
   }
 }
 
