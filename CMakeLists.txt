@@ -27,6 +27,12 @@ add_compile_options(-Wall -Wextra)
 # GCC 12 reports spurious "may be used uninitialized" inside Eigen's AVX-512 packet code
 # (avx512fintrin.h) once -march=native enables it; the warning is off so real ones stay visible.
 add_compile_options(-Wno-maybe-uninitialized)
+# GCC 12 also reports a spurious -Wrestrict "accessing 9223372036854775810 or more bytes" in
+# libstdc++'s char_traits when a short string literal is prepended to a std::string at -O2 (a
+# known false positive of GCC 12, e.g. google/benchmark#1398); it fired in plot/ and hid nothing.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 # No fused multiply-add contraction: the simulator's vector loops and their scalar epilogues must
 # give the same bits for a scenario whichever lane it lands in (results independent of batch size).
 add_compile_options(-ffp-contract=off)

@@ -34,14 +34,13 @@ std::string exact17(double x) {
 std::string binding_line(const engine::Problem& pb, const engine::WorstBinding& b) {
   std::ostringstream s;
   if (b.kind.empty()) return "none";
-  const auto& md = pb.build.model;
   if (b.kind == "consistency") {
     s << "small-gain consistency |z| ≤ z̄' on line " << b.line << " by t = " << b.time << " s";
     return s.str();
   }
   s << "'" << b.subformula << "'";
   if (!b.predicate.empty()) s << " (" << b.predicate << ")";
-  if (b.generator >= 0 && b.generator < md.m) s << " at generator bus " << md.gen_buses[static_cast<std::size_t>(b.generator)];
+  if (const auto bus = generator_bus(pb, b.generator)) s << " at generator bus " << *bus;
   if (b.line >= 0) s << ", line " << b.line;
   if (b.sample >= 0) s << ", t = " << b.time << " s";
   return s.str();
@@ -53,8 +52,7 @@ nlohmann::ordered_json binding_json_w(const engine::Problem& pb, const engine::W
   j["kind"] = b.kind;
   j["subformula"] = b.subformula;
   j["predicate"] = b.predicate;
-  const auto& gb = pb.build.model.gen_buses;
-  j["generator_bus"] = b.generator >= 0 && b.generator < static_cast<int>(gb.size()) ? nlohmann::ordered_json(gb[static_cast<std::size_t>(b.generator)]) : nlohmann::ordered_json(nullptr);
+  j["generator_bus"] = generator_bus_json(pb, b.generator);
   j["line"] = b.line >= 0 ? nlohmann::ordered_json(b.line) : nlohmann::ordered_json(nullptr);
   j["sample"] = b.sample >= 0 ? nlohmann::ordered_json(b.sample) : nlohmann::ordered_json(nullptr);
   j["time"] = b.sample >= 0 ? nlohmann::ordered_json(b.time) : nlohmann::ordered_json(nullptr);
@@ -196,8 +194,7 @@ std::string worst_text(const engine::Problem& pb, const engine::WorstSummary& w,
     if (fz.found) {
       s << "  μ_fals          = " << mu_col(fz.mu) << "a witness w breaks the spec at this μ: robust μ ≤ this\n"
         << "      binding: sub-formula '" << fz.binding.subformula << "'";
-      if (fz.binding.generator >= 0 && fz.binding.generator < pb.build.model.m)
-        s << " at generator bus " << pb.build.model.gen_buses[static_cast<std::size_t>(fz.binding.generator)];
+      if (const auto bus = generator_bus(pb, fz.binding.generator)) s << " at generator bus " << *bus;
       if (fz.binding.sample >= 0) s << ", t = " << fz.binding.time << " s";
       s << " (ρ = " << fz.verdict.rho_lower << ")\n";
     } else {
@@ -242,8 +239,7 @@ nlohmann::ordered_json worst_json(const engine::Problem& pb, const engine::Worst
     f["rho"] = fz.found ? json_number(fz.verdict.rho_lower) : nlohmann::ordered_json(nullptr);
     nlohmann::ordered_json b;
     b["subformula"] = fz.binding.subformula;
-    const auto& gb = pb.build.model.gen_buses;
-    b["generator_bus"] = fz.binding.generator >= 0 && fz.binding.generator < static_cast<int>(gb.size()) ? nlohmann::ordered_json(gb[static_cast<std::size_t>(fz.binding.generator)]) : nlohmann::ordered_json(nullptr);
+    b["generator_bus"] = generator_bus_json(pb, fz.binding.generator);
     b["time"] = fz.binding.sample >= 0 ? nlohmann::ordered_json(fz.binding.time) : nlohmann::ordered_json(nullptr);
     f["binding"] = fz.found ? b : nlohmann::ordered_json(nullptr);
     f["origin"] = fz.origin;

@@ -16,12 +16,21 @@ std::string subformula_name(const engine::Problem& pb, int idx) {
 }
 }  // namespace
 
+std::optional<int> generator_bus(const engine::Problem& pb, int index) {
+  const auto& gb = pb.build.model.gen_buses;
+  if (index < 0 || index >= static_cast<int>(gb.size())) return std::nullopt;
+  return gb[static_cast<std::size_t>(index)];
+}
+
+nlohmann::ordered_json generator_bus_json(const engine::Problem& pb, int index) {
+  const auto bus = generator_bus(pb, index);
+  return bus ? nlohmann::ordered_json(*bus) : nlohmann::ordered_json(nullptr);
+}
+
 nlohmann::ordered_json binding_json(const engine::Problem& pb, const stl::Decision& d) {
   nlohmann::ordered_json j;
   j["subformula"] = subformula_name(pb, d.subformula);
-  const auto& gb = pb.build.model.gen_buses;
-  if (d.instance >= 0 && d.instance < static_cast<int>(gb.size())) j["generator_bus"] = gb[d.instance];
-  else j["generator_bus"] = nullptr;
+  j["generator_bus"] = generator_bus_json(pb, d.instance);
   if (d.sample >= 0) {
     j["time"] = static_cast<double>(d.sample) * pb.dt;
     j["sample"] = d.sample;
@@ -36,8 +45,7 @@ nlohmann::ordered_json binding_json(const engine::Problem& pb, const stl::Decisi
 std::string binding_text(const engine::Problem& pb, const stl::Decision& d) {
   std::ostringstream s;
   s << "sub-formula '" << subformula_name(pb, d.subformula) << "'";
-  const auto& gb = pb.build.model.gen_buses;
-  if (d.instance >= 0 && d.instance < static_cast<int>(gb.size())) s << " at generator bus " << gb[d.instance];
+  if (const auto bus = generator_bus(pb, d.instance)) s << " at generator bus " << *bus;
   if (d.sample >= 0) s << ", t = " << static_cast<double>(d.sample) * pb.dt << " s";
   s << " (ρ = " << d.rho << ")";
   return s.str();

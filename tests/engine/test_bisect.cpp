@@ -160,7 +160,9 @@ TEST(Bisect, DiscardKeepsTheRPlusFirstSmallestAndCurveIsMonotone) {
   ASSERT_EQ(s.curve.size(), 6u);
   for (int r = 0; r <= 5; ++r) {
     EXPECT_EQ(s.curve[r].mu_star, sorted[r]) << r;
-    if (r > 0) EXPECT_LE(s.curve[r - 1].eps_discard, s.curve[r].eps_discard);
+    if (r > 0) {
+      EXPECT_LE(s.curve[r - 1].eps_discard, s.curve[r].eps_discard);
+    }
   }
 }
 
