@@ -65,7 +65,9 @@ void expect_solved(const Case& c, const PowerFlowResult& r) {
       // PV and reference buses hold their generator's set point (to the last bit: not unknowns).
       EXPECT_EQ(r.Vm(i), vset.at(c.buses[i].id)) << "bus " << c.buses[i].id;
     }
-    if (t == BusType::Ref) EXPECT_EQ(r.Va(i), 0.0);
+    if (t == BusType::Ref) {
+      EXPECT_EQ(r.Va(i), 0.0);
+    }
   }
   // Recomputing the balance branch by branch rounds differently from V·conj(YV): allow a few ε
   // times the largest branch admittance times |V|² (≲ 1e3 for these cases) on top of 1e-10.
