@@ -22,6 +22,10 @@ if(NADIR_SANITIZE)
   # make the sanitizer builds of CI markedly slower to compile).
   add_compile_options(-fsanitize=${NADIR_SANITIZE} -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=${NADIR_SANITIZE})
+  # With the sanitizers GCC 12 also warns "'__Y' is used uninitialized" inside its own
+  # avx512fintrin.h (the _mm512_undefined idiom, reached through Eigen): ~170 lines of noise per
+  # CI run. The Release build keeps the warning, so real ones still show there.
+  add_compile_options(-Wno-uninitialized)
 endif()
 add_compile_options(-Wall -Wextra)
 # GCC 12 reports spurious "may be used uninitialized" inside Eigen's AVX-512 packet code
