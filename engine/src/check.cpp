@@ -64,26 +64,18 @@ class MonitorObserver final : public sim::StepObserver {
   // whole vectors too; only lanes below `active` are ever asked for a verdict.
   void begin_block(long first_job, std::span<const sim::LaneJob> jobs) override {
     (void)first_job;
-    lanes_ = sim::padded_lanes(static_cast<int>(jobs.size()));
-    mon_.reset(lanes_);
+    mon_.reset(sim::padded_lanes(static_cast<int>(jobs.size())));
   }
-  void on_sample(const sim::SampleBlock& b) override {
-    lanes_ = b.lanes;
-    mon_.push(b.signals, b.stride, b.lanes);
-  }
+  void on_sample(const sim::SampleBlock& b) override { mon_.push(b.signals, b.stride, b.lanes); }
   bool lane_decided(int lane) const override { return early_stop_ && mon_.decided(lane, eps_); }
   void end_lane(int lane, long job, sim::LaneEnd how, long samples) override {
     results_[job] = verdict_of(mon_, lane, eps_, how, samples);
   }
   void move_lane(int src, int dst) override { mon_.move_lane(src, dst); }
-  void finish(int active) override {
-    (void)active;
-    mon_.finish(lanes_);
-  }
+  void finish(int active) override { mon_.finish(sim::padded_lanes(active)); }
 
  private:
   stl::BatchMonitor mon_;
-  int lanes_ = 0;
   double eps_;
   bool early_stop_;
   std::span<CheckResult> results_;

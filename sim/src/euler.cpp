@@ -57,9 +57,9 @@ struct EulerSimulator::Sparse {
   // tiles of kWide vectors of 8 held in registers across a row's entries: one load per entry and
   // one store per row instead of a load and a store of out per entry, and kWide independent
   // add chains, so the adds' latency is hidden (two chains left the loop latency-bound). The
-  // rest of the lanes take 8-lane vectors, then scalars, with the same operations in the same
-  // order, so a lane's bits do not depend on where it sits in the block (-ffp-contract=off keeps
-  // v·x + acc a multiply and an add in every path).
+  // rest of the lanes take single 8-lane vectors with the same operations in the same order, so a
+  // lane's bits do not depend on where it sits in the block (-ffp-contract=off keeps v·x + acc a
+  // multiply and an add in every path). n is a whole number of vectors: run_block pads its lanes.
   using V8 = double __attribute__((vector_size(64)));
   static constexpr int kWide = 8;
   static V8 load(const double* p) {
@@ -85,7 +85,6 @@ struct EulerSimulator::Sparse {
 
   void apply(const double* in, double* out, long stride, int n) const {
     const int n_wide = n - n % (8 * kWide);
-    const int n_vec = n - n % 8;
     for (int r = 0; r < rows; ++r) {
       double* o = out + r * stride;
       const int b = s.ptr[r], e = s.ptr[r + 1];
@@ -94,17 +93,7 @@ struct EulerSimulator::Sparse {
         continue;
       }
       for (int l0 = 0; l0 < n_wide; l0 += 8 * kWide) tile<kWide>(in, o, stride, b, e, l0);
-      for (int l0 = n_wide; l0 < n_vec; l0 += 8) tile<1>(in, o, stride, b, e, l0);
-      if (n_vec < n) {
-        const double v0 = s.value[b];
-        const double* x0 = in + static_cast<long>(s.index[b]) * stride;
-        for (int l = n_vec; l < n; ++l) o[l] = v0 * x0[l];
-        for (int j = b + 1; j < e; ++j) {
-          const double v = s.value[j];
-          const double* x = in + static_cast<long>(s.index[j]) * stride;
-          for (int l = n_vec; l < n; ++l) o[l] += v * x[l];
-        }
-      }
+      for (int l0 = n_wide; l0 < n; l0 += 8) tile<1>(in, o, stride, b, e, l0);
     }
   }
 };
