@@ -47,5 +47,5 @@ void BM_EulerUk_ieee9(benchmark::State& s) { run(s, "ieee9", 30.0, 0.1, true); }
 }  // namespace
 
 BENCHMARK(BM_EulerUk_smib)->ArgsProduct({{1, 2}, {0}})->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_EulerUk_ieee9)->ArgsProduct({{1, 2}, {0, 16, 32, 64, 128}})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EulerUk_ieee9)->ArgsProduct({{1, 2}, {0, 8, 16, 32, 64, 128}})->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -68,6 +68,14 @@ struct EulerSimulator::Sparse {
     return v;
   }
   static void store(double* p, V8 v) { __builtin_memcpy(p, &v, sizeof v); }
+  static V8 abs(V8 v) {
+    using U8 = unsigned long __attribute__((vector_size(64)));
+    U8 u;
+    __builtin_memcpy(&u, &v, sizeof u);
+    u &= ~(1UL << 63);
+    __builtin_memcpy(&v, &u, sizeof v);
+    return v;
+  }
 
   template <int K>
   void tile(const double* in, double* o, long stride, int b, int e, int l0) const {
@@ -93,7 +101,12 @@ struct EulerSimulator::Sparse {
         continue;
       }
       for (int l0 = 0; l0 < n_wide; l0 += 8 * kWide) tile<kWide>(in, o, stride, b, e, l0);
-      for (int l0 = n_wide; l0 < n; l0 += 8) tile<1>(in, o, stride, b, e, l0);
+      // The remaining 0–7 vectors in at most three narrower tiles: one pass over the row's
+      // entries per tile, not per vector (small blocks are refinements and audits).
+      int l0 = n_wide;
+      if (n - l0 >= 32) { tile<4>(in, o, stride, b, e, l0); l0 += 32; }
+      if (n - l0 >= 16) { tile<2>(in, o, stride, b, e, l0); l0 += 16; }
+      if (n - l0 >= 8) tile<1>(in, o, stride, b, e, l0);
     }
   }
 };
@@ -238,13 +251,16 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   // z_k, zmax_k and (unless linear) v_k from the x rows of s; writes v into s's v rows.
   auto line_terms = [&](double* s_rows, double* zmax_row) {
     cz_->apply(s_rows, z, B, lanes);
-    std::fill(zmax_row, zmax_row + lanes, 0.0);
-    for (int ln = 0; ln < nl; ++ln) {
-      const double* zr = z + ln * B;
-      for (int l = 0; l < lanes; ++l) {
-        const double a = std::fabs(zr[l]);
-        zmax_row[l] = a > zmax_row[l] ? a : zmax_row[l];
+    // zmax over lines one vector at a time in a register: a row-by-row max stores and reloads
+    // zmax_row once per line, a store-to-load chain that dominated small blocks. max is exact, so
+    // the order does not matter.
+    for (int l0 = 0; l0 < lanes; l0 += kLaneVector) {
+      Sparse::V8 acc = {};
+      for (int ln = 0; ln < nl; ++ln) {
+        const Sparse::V8 a = Sparse::abs(Sparse::load(z + ln * B + l0));
+        acc = a > acc ? a : acc;
       }
+      Sparse::store(zmax_row + l0, acc);
     }
     if (options_.linear_only) return;
     for (int ln = 0; ln < nl; ++ln)
