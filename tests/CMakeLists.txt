@@ -23,6 +23,10 @@ foreach(folder stl sim engine apps plot)
         # (docs/reliability.md).
         target_compile_options(${_name} PRIVATE -fno-sanitize=all)
       endif()
+      if(NADIR_SANITIZE)
+        # tests/alloc_counter.hpp leaves operator new to the sanitizer runtime.
+        target_compile_definitions(${_name} PRIVATE NADIR_SANITIZER_BUILD=1)
+      endif()
       if(folder STREQUAL "apps")
         add_dependencies(${_name} nadir)
       endif()

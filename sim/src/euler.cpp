@@ -165,7 +165,8 @@ std::unique_ptr<EulerWorkspace> EulerSimulator::make_workspace() const {
   ws->f_next.assign(md.m * b, 0.0);
   ws->signals.assign(kNumSignals * md.m * b, 0.0);
   ws->w_chunk.assign(chunk * md.channels() * b, 0.0);
-  ws->w_lane.assign(b * chunk * md.channels(), 0.0);
+  // w_lane is sized by the first block whose source has no lane-major path (run_block, before its
+  // step loop): the random generator never needs it (147 KB per worker for ieee9).
   ws->mu.assign(b, 0.0);
   ws->job.assign(b, 0);
   ws->scenario.assign(b, 0);
@@ -239,6 +240,7 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
     chunk_k0 = k0;
     if (source.fill_lanes(std::span<const long>(ws.scenario.data(), active), k0, len, ws.w_chunk.data(), B))
       return;
+    if (ws.w_lane.empty()) ws.w_lane.assign(static_cast<std::size_t>(B * lane_len), 0.0);
     for (int l = 0; l < active; ++l)
       source.fill(ws.scenario[l], k0, len, std::span<double>(ws.w_lane.data() + l * lane_len, len * nc));
     for (long tc = 0; tc < len * nc; ++tc) {
@@ -291,6 +293,9 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   };
 
   double* const zmax_row = sig + (2 * m) * B;
+  // The first chunk before the loop: it sizes w_lane if this source needs it, so that nothing is
+  // allocated inside the step loop (tests/sim/test_no_alloc.cpp).
+  fill_chunk(0);
   long k = 0;
   for (; k < N && active > 0; ++k) {
     if (k - chunk_k0 >= chunk) fill_chunk(k);

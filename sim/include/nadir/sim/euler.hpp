@@ -105,8 +105,8 @@ struct EulerCounters {
   long long lanes = 0;       ///< scenarios simulated
 };
 
-/// Per-worker scratch space: sized once for batch_size lanes by make_workspace(), never
-/// reallocated in the step loop.
+/// Per-worker scratch space: sized for batch_size lanes by make_workspace() (w_lane by the first
+/// block that needs it, before its step loop), never reallocated in the step loop.
 // Row blocks of B lanes each (row r of a buffer starts at r·B). S holds [x; v; w] (the step's input), so one sparse product gives
 // x_{k+1}; two copies are swapped every step.
 struct EulerWorkspace {
@@ -117,7 +117,8 @@ struct EulerWorkspace {
   std::vector<double> f_next;        // m × B, f at sample k + 1
   std::vector<double> signals;       // kNumSignals·m × B
   std::vector<double> w_chunk;       // chunk × channels × B, normalised w, [step][channel][lane]
-  std::vector<double> w_lane;        // B × chunk × channels, [lane][step][channel]: fill() targets
+  std::vector<double> w_lane;        // B × chunk × channels, [lane][step][channel]: fill() targets;
+                                     // empty until a source without fill_lanes() needs it
   std::vector<double> mu;            // B
   std::vector<long> job;             // B, index into the caller's job list
   std::vector<long> scenario;        // B
