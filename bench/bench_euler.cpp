@@ -7,6 +7,7 @@
 // the figure is the cost of a full pass of the main job (Q = 1000), the dominant cost of
 // `nadir bisect`. The second argument is the batch size (0: the default, 64); ieee9 sweeps it.
 #include <benchmark/benchmark.h>
+#include <chrono>
 #include <tbb/global_control.h>
 
 #include "nadir/engine/check.hpp"
@@ -31,13 +32,20 @@ void run(benchmark::State& state, const char* kase, double horizon, double mu, b
   for (long i = 0; i < pb.Q; ++i) jobs.push_back({i, mu});
   std::vector<engine::CheckResult> res(jobs.size());
   long long steps = 0;
+  double busy = 0.0, wall = 0.0;
   for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
     const auto c = checker->check(jobs, res);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     steps += c.scenario_steps;
+    busy += c.busy_seconds;
     benchmark::DoNotOptimize(res.data());
   }
   state.counters["scenario_steps_per_s"] =
       benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  // Share of the threads' time inside blocks: what the scheduler and the last block's tail leave
+  // of the parallel run, whatever speed the CPUs have at the moment (1 on one thread).
+  state.counters["busy_fraction"] = wall > 0.0 ? busy / (threads * wall) : 0.0;
   state.counters["threads"] = threads;
 }
 

@@ -261,6 +261,7 @@ CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
     });
     counters.simulations = c.lanes;
     counters.scenario_steps = c.lane_steps;
+    counters.busy_seconds = c.busy_seconds;
     return counters;
   }
   tbb::enumerable_thread_specific<CvodeWorker> workers;

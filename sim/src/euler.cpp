@@ -1,6 +1,7 @@
 #include "nadir/sim/euler.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -394,6 +395,7 @@ EulerCounters EulerSimulator::run(const ScenarioSource& source, std::span<const 
       w.ws = make_workspace();
       w.obs = make_observer();
     }
+    const auto t0 = std::chrono::steady_clock::now();
     for (long b = r.begin(); b != r.end(); ++b) {
       const long first = b * B;
       const long len = std::min<long>(B, static_cast<long>(jobs.size()) - first);
@@ -401,11 +403,13 @@ EulerCounters EulerSimulator::run(const ScenarioSource& source, std::span<const 
       w.counters.lane_steps += c.lane_steps;
       w.counters.lanes += c.lanes;
     }
+    w.counters.busy_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   });
   EulerCounters total;
   for (const Worker& w : workers) {
     total.lane_steps += w.counters.lane_steps;
     total.lanes += w.counters.lanes;
+    total.busy_seconds += w.counters.busy_seconds;
   }
   return total;
 }

@@ -46,6 +46,7 @@ struct CheckResult {
 struct CheckCounters {
   long long simulations = 0;
   long long scenario_steps = 0;
+  double busy_seconds = 0.0;  ///< Euler: sim::EulerCounters::busy_seconds (0 for CVODE)
 };
 
 /// Runs checks for one problem (model, spec program, scenarios). Immutable; thread-safe calls.

@@ -103,6 +103,10 @@ class StepObserver {
 struct EulerCounters {
   long long lane_steps = 0;  ///< scenario-steps simulated
   long long lanes = 0;       ///< scenarios simulated
+  /// run(): seconds the workers spent inside blocks, summed over workers (steady clock). With
+  /// the wall time w of a run on t threads, 1 − busy_seconds / (t·w) is the share of the
+  /// threads' time spent outside the simulation: waiting for the last block, in the scheduler.
+  double busy_seconds = 0.0;
 };
 
 /// Per-worker scratch space: sized for batch_size lanes by make_workspace() (w_lane by the first
