@@ -1,6 +1,7 @@
 // Batched forward-Euler simulator: the step formula, determinism across threads and batch sizes,
 // early stop with compaction, divergence handling and the stability refusal.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -187,6 +188,32 @@ TEST(EulerSimulator, BitIdenticalForAnyThreadCountAndBatchSize) {
         EXPECT_TRUE(bit_equal(r.x, reference.at(job).x));
       }
     }
+  }
+}
+
+TEST(EulerSimulator, BusySecondsLieWithinThreadsTimesWallTime) {
+  // busy_seconds sums each worker's time inside blocks, so it cannot exceed threads × the wall
+  // time of the run (the clocks are the same steady clock; 1 ms covers its granularity and the
+  // time between the run's end and the reading here), and a run that simulates is never 0.
+  const LureModel md = testing::generator_ring(4);
+  EulerOptions opt;
+  opt.dt = 0.001;
+  opt.steps = 500;
+  const auto src = random_source(md, opt.steps, 130);
+  std::vector<LaneJob> jobs;
+  for (long i = 0; i < 130; ++i) jobs.push_back({i, 0.5});
+  for (int threads : {1, 2}) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+    EulerSimulator sim(md, opt);
+    std::map<long, Record> out;
+    std::mutex mu;
+    const auto t0 = std::chrono::steady_clock::now();
+    const EulerCounters c =
+        sim.run(*src, jobs, [&] { return std::make_unique<RecordingObserver>(md, out, mu); });
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_GT(c.busy_seconds, 0.0);
+    EXPECT_LE(c.busy_seconds, threads * wall + 1e-3) << threads << " threads, wall " << wall << " s";
+    EXPECT_EQ(c.lane_steps, 130LL * opt.steps);
   }
 }
 
