@@ -49,11 +49,34 @@ void run(benchmark::State& state, const char* kase, double horizon, double mu, b
   state.counters["threads"] = threads;
 }
 
+// One refinement level of the bisection: 7 values of μ for one scenario, one 8-lane block (about
+// half of a default ieee9 bisection's single-thread time is in blocks of 8–32 lanes). μ stays
+// small enough that no lane stops early. Scenario-steps per second count the 7 active lanes.
+void BM_EulerUk_ieee9_level(benchmark::State& state) {
+  engine::ProblemOptions o;
+  o.case_name = "ieee9";
+  o.horizon = 30.0;
+  o.scenarios = 1000;
+  const engine::Problem pb = engine::make_problem(o);
+  const auto checker = pb.make_checker();
+  std::vector<sim::LaneJob> jobs;
+  for (int q = 1; q <= 7; ++q) jobs.push_back({938, 0.02 * q});
+  std::vector<engine::CheckResult> res(jobs.size());
+  long long steps = 0;
+  for (auto _ : state) {
+    steps += checker->check(jobs, res).scenario_steps;
+    benchmark::DoNotOptimize(res.data());
+  }
+  state.counters["scenario_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+
 void BM_EulerUk_smib(benchmark::State& s) { run(s, "smib", 1800.0, 0.1, true); }
 void BM_EulerUk_ieee9(benchmark::State& s) { run(s, "ieee9", 30.0, 0.1, true); }
 
 }  // namespace
 
 BENCHMARK(BM_EulerUk_smib)->ArgsProduct({{1, 2}, {0}})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EulerUk_ieee9_level)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EulerUk_ieee9)->ArgsProduct({{1, 2}, {0, 8, 16, 32, 64, 128}})->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -351,6 +351,40 @@ class RandomSource final : public ScenarioSource {
       throw std::out_of_range("ScenarioSource::fill_lanes: stride " + std::to_string(stride) +
                               " < " + std::to_string(n) + " lanes");
     if (len == 0 || n == 0) return true;
+    // A lane that repeats the scenario of the lane before it (a refinement level's 7 values of μ
+    // for one scenario, an audit's 50) copies that lane's values instead of computing them again:
+    // the distinct runs are generated into the first lanes, then spread out from the last lane
+    // down (run u sits in lane u ≤ l, not yet overwritten when lane l is written).
+    long runs = 1;
+    for (long l = 1; l < n; ++l) runs += scenarios[l] != scenarios[l - 1];
+    if (runs == n || n > kMaxDedupLanes) {
+      generate_lanes(scenarios, k0, len, out, stride);
+      return true;
+    }
+    long distinct[kMaxDedupLanes];
+    long u = 0;
+    for (long l = 0; l < n; ++l)
+      if (l == 0 || scenarios[l] != scenarios[l - 1]) distinct[u++] = scenarios[l];
+    generate_lanes(std::span<const long>(distinct, static_cast<std::size_t>(runs)), k0, len, out, stride);
+    for (long r = 0; r < len * channels_; ++r) {
+      double* row = out + r * stride;
+      long run = runs - 1;
+      for (long l = n - 1; l >= 0; --l) {
+        row[l] = row[run];
+        if (l > 0 && scenarios[l] != scenarios[l - 1]) --run;
+      }
+    }
+    return true;
+  }
+
+ private:
+  // Lanes up to which fill_lanes looks for repeated scenarios (its list of runs is on the stack);
+  // more than the simulator's default block of 64.
+  static constexpr long kMaxDedupLanes = 512;
+
+  // fill_lanes for arguments already checked.
+  void generate_lanes(std::span<const long> scenarios, long k0, long len, double* out, long stride) const {
+    const long n = static_cast<long>(scenarios.size());
     const long nc = channels_;
     auto lanes_of = [&](long t, long c) { return out + (t * nc + c) * stride; };
     if (!pairs_.all_active)
@@ -423,10 +457,8 @@ class RandomSource final : public ScenarioSource {
           for (long c = 0; c < nc; ++c) std::copy(lanes_of(r0, c), lanes_of(r0, c) + n, lanes_of(rr, c));
       }
     }
-    return true;
   }
 
- private:
   std::uint32_t key0_, key1_;  // the seed's low and high 32 bits
   long hold_;
   int channels_;

@@ -223,6 +223,44 @@ TEST(RandomScenarios, LaneMajorFillMatchesTheScalarRecipeForAnyLaneSet) {
   }
 }
 
+// Lanes that repeat their neighbour's scenario (a refinement level, an audit) are copied, not
+// generated again: the values must still be each lane's own, for runs of any length, runs that
+// come back (3, 3, 9, 3), a single run, and more lanes than fill_lanes looks through for runs.
+TEST(RandomScenarios, LaneMajorFillWithRepeatedScenariosGivesEachLaneItsOwnValues) {
+  for (long hold : {1L, 3L}) {
+    for (const std::vector<int>& active : {std::vector<int>{}, std::vector<int>{1, 2, 6}}) {
+      RandomScenarioOptions o;
+      o.seed = 77;
+      o.channels = 7;
+      o.steps = 40;
+      o.hold_steps = hold;
+      o.active_channels = active;
+      auto src = make_random_scenarios(o, (1L << 32) + 4);
+      std::vector<std::vector<long>> sets = {
+          std::vector<long>(7, 5), {3, 3, 9, 9, 9, 3, (1L << 32) + 1, (1L << 32) + 1}, {}, {}};
+      for (long l = 0; l < 70; ++l) sets[2].push_back(l / 7 * 11);
+      for (long l = 0; l < 600; ++l) sets[3].push_back(l / 7);
+      for (const auto& lanes : sets) {
+        const long n = static_cast<long>(lanes.size());
+        const long stride = n + 2;
+        for (auto [k0, len] : {std::pair{0L, 40L}, std::pair{7L, 9L}}) {
+          std::vector<double> out(static_cast<std::size_t>(len * 7 * stride), -7.0);
+          ASSERT_TRUE(src->fill_lanes(lanes, k0, len, out.data(), stride));
+          for (long k = k0; k < k0 + len; ++k)
+            for (int c = 0; c < 7; ++c) {
+              const bool on = active.empty() || std::count(active.begin(), active.end(), c) > 0;
+              const double* row = out.data() + ((k - k0) * 7 + c) * stride;
+              for (long l = 0; l < n; ++l)
+                ASSERT_EQ(row[l], on ? scenario_uniform(o.seed, lanes[l], k / hold, c) : 0.0)
+                    << "hold " << hold << " lanes " << n << " k " << k << " c " << c << " lane " << l;
+              for (long l = n; l < stride; ++l) ASSERT_EQ(row[l], -7.0) << "padding lane " << l;
+            }
+        }
+      }
+    }
+  }
+}
+
 TEST(RandomScenarios, LaneMajorFillRejectsOutOfRangeArguments) {
   RandomScenarioOptions o;
   o.channels = 2;
