@@ -92,7 +92,48 @@ struct EulerSimulator::Sparse {
     for (int t = 0; t < K; ++t) store(o + l0 + 8 * t, acc[t]);
   }
 
+  // One vector, two rows at a time: a row's entries form one dependent chain of adds, so a block
+  // of 8 lanes (a refinement level) was bound by the adds' latency, row after row. Two rows
+  // interleaved give two chains in flight; each row still adds its entries in the same order.
+  void apply_one_vector(const double* in, double* out, long stride) const {
+    int r = 0;
+    for (; r + 1 < rows; r += 2) {
+      const int b0 = s.ptr[r], e0 = s.ptr[r + 1], b1 = e0, e1 = s.ptr[r + 2];
+      if (b0 == e0 || b1 == e1) {
+        apply_rows_one_vector(in, out, stride, r, r + 2);
+        continue;
+      }
+      V8 a0 = s.value[b0] * load(in + static_cast<long>(s.index[b0]) * stride);
+      V8 a1 = s.value[b1] * load(in + static_cast<long>(s.index[b1]) * stride);
+      const int common = std::min(e0 - b0, e1 - b1);
+      for (int j = 1; j < common; ++j) {
+        a0 += s.value[b0 + j] * load(in + static_cast<long>(s.index[b0 + j]) * stride);
+        a1 += s.value[b1 + j] * load(in + static_cast<long>(s.index[b1 + j]) * stride);
+      }
+      for (int j = b0 + common; j < e0; ++j) a0 += s.value[j] * load(in + static_cast<long>(s.index[j]) * stride);
+      for (int j = b1 + common; j < e1; ++j) a1 += s.value[j] * load(in + static_cast<long>(s.index[j]) * stride);
+      store(out + r * stride, a0);
+      store(out + (r + 1) * stride, a1);
+    }
+    apply_rows_one_vector(in, out, stride, r, rows);
+  }
+  void apply_rows_one_vector(const double* in, double* out, long stride, int r0, int r1) const {
+    for (int r = r0; r < r1; ++r) {
+      double* o = out + r * stride;
+      const int b = s.ptr[r], e = s.ptr[r + 1];
+      if (b == e) {
+        std::fill(o, o + 8, 0.0);
+        continue;
+      }
+      tile<1>(in, o, stride, b, e, 0);
+    }
+  }
+
   void apply(const double* in, double* out, long stride, int n) const {
+    if (n == 8) {
+      apply_one_vector(in, out, stride);
+      return;
+    }
     const int n_wide = n - n % (8 * kWide);
     for (int r = 0; r < rows; ++r) {
       double* o = out + r * stride;
