@@ -184,6 +184,33 @@ TEST(RandomScenarios, EveryFillWindowMatchesTheScalarRecipe) {
   }
 }
 
+// fill_lanes(lanes, k0, len) into a block of the given stride (padding pre-set to −7) against
+// the scalar recipe: the first wrong value, or padding that was written, is the failure.
+::testing::AssertionResult lane_major_fill_matches(const ScenarioSource& src, const RandomScenarioOptions& o,
+                                                   const std::vector<long>& lanes, long k0, long len,
+                                                   long stride) {
+  const long n = static_cast<long>(lanes.size());
+  const int nc = o.channels;
+  std::vector<double> out(static_cast<std::size_t>(len * nc * stride), -7.0);
+  if (!src.fill_lanes(lanes, k0, len, out.data(), stride))
+    return ::testing::AssertionFailure() << "fill_lanes returned false";
+  const auto& active = o.active_channels;
+  for (long k = k0; k < k0 + len; ++k)
+    for (int c = 0; c < nc; ++c) {
+      const bool on = active.empty() || std::count(active.begin(), active.end(), c) > 0;
+      const double* row = out.data() + ((k - k0) * nc + c) * stride;
+      for (long l = 0; l < n; ++l) {
+        const double want = on ? scenario_uniform(o.seed, lanes[l], k / o.hold_steps, c) : 0.0;
+        if (row[l] != want)
+          return ::testing::AssertionFailure() << "k " << k << " c " << c << " lane " << l << ": "
+                                               << row[l] << " instead of " << want;
+      }
+      for (long l = n; l < stride; ++l)
+        if (row[l] != -7.0) return ::testing::AssertionFailure() << "padding lane " << l << " written";
+    }
+  return ::testing::AssertionSuccess();
+}
+
 // The lane-major path of the simulator's blocks: every lane count around the generator's 32-lane
 // groups (a partial group, one full group, one and a bit), scenario indices out of order and past
 // 2³² (counter word 3), windows that start inside a hold interval, and inactive channels, against
@@ -204,20 +231,9 @@ TEST(RandomScenarios, LaneMajorFillMatchesTheScalarRecipeForAnyLaneSet) {
         for (long l = 0; l < n; ++l) lanes.push_back(l % 3 == 0 ? (1L << 32) + 5 * l : (97 * l) % 1000);
         std::reverse(lanes.begin(), lanes.end());
         const long stride = n + 3;
-        for (auto [k0, len] : {std::pair{0L, 60L}, std::pair{5L, 17L}, std::pair{59L, 1L}}) {
-          std::vector<double> out(static_cast<std::size_t>(len * 9 * stride), -7.0);
-          ASSERT_TRUE(src->fill_lanes(lanes, k0, len, out.data(), stride));
-          for (long k = k0; k < k0 + len; ++k)
-            for (int c = 0; c < 9; ++c) {
-              const bool on = active.empty() || std::count(active.begin(), active.end(), c) > 0;
-              const double* row = out.data() + ((k - k0) * 9 + c) * stride;
-              for (long l = 0; l < n; ++l)
-                ASSERT_EQ(row[l], on ? scenario_uniform(o.seed, lanes[l], k / hold, c) : 0.0)
-                    << "hold " << hold << " lanes " << n << " k0 " << k0 << " k " << k << " c " << c
-                    << " lane " << l;
-              for (long l = n; l < stride; ++l) ASSERT_EQ(row[l], -7.0) << "padding lane " << l;
-            }
-        }
+        for (auto [k0, len] : {std::pair{0L, 60L}, std::pair{5L, 17L}, std::pair{59L, 1L}})
+          ASSERT_TRUE(lane_major_fill_matches(*src, o, lanes, k0, len, stride))
+              << "hold " << hold << " lanes " << n << " k0 " << k0 << " len " << len;
       }
     }
   }
@@ -243,19 +259,9 @@ TEST(RandomScenarios, LaneMajorFillWithRepeatedScenariosGivesEachLaneItsOwnValue
       for (const auto& lanes : sets) {
         const long n = static_cast<long>(lanes.size());
         const long stride = n + 2;
-        for (auto [k0, len] : {std::pair{0L, 40L}, std::pair{7L, 9L}}) {
-          std::vector<double> out(static_cast<std::size_t>(len * 7 * stride), -7.0);
-          ASSERT_TRUE(src->fill_lanes(lanes, k0, len, out.data(), stride));
-          for (long k = k0; k < k0 + len; ++k)
-            for (int c = 0; c < 7; ++c) {
-              const bool on = active.empty() || std::count(active.begin(), active.end(), c) > 0;
-              const double* row = out.data() + ((k - k0) * 7 + c) * stride;
-              for (long l = 0; l < n; ++l)
-                ASSERT_EQ(row[l], on ? scenario_uniform(o.seed, lanes[l], k / hold, c) : 0.0)
-                    << "hold " << hold << " lanes " << n << " k " << k << " c " << c << " lane " << l;
-              for (long l = n; l < stride; ++l) ASSERT_EQ(row[l], -7.0) << "padding lane " << l;
-            }
-        }
+        for (auto [k0, len] : {std::pair{0L, 40L}, std::pair{7L, 9L}})
+          ASSERT_TRUE(lane_major_fill_matches(*src, o, lanes, k0, len, stride))
+              << "hold " << hold << " lanes " << n << " k0 " << k0 << " len " << len;
       }
     }
   }
