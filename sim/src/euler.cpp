@@ -208,7 +208,7 @@ std::unique_ptr<EulerWorkspace> EulerSimulator::make_workspace() const {
   ws->signals.assign(kNumSignals * md.m * b, 0.0);
   ws->w_chunk.assign(chunk * md.channels() * b, 0.0);
   // w_lane is sized by the first block whose source has no lane-major path (run_block, before its
-  // step loop): the random generator never needs it (147 KB per worker for ieee9).
+  // step loop): the random generator never needs it (192 KiB per worker for ieee9).
   ws->mu.assign(b, 0.0);
   ws->job.assign(b, 0);
   ws->scenario.assign(b, 0);
