@@ -23,6 +23,11 @@ foreach(folder stl sim engine apps plot)
         # (docs/reliability.md).
         target_compile_options(${_name} PRIVATE -fno-sanitize=all)
       endif()
+      # The test files only drive the product (the libraries and `nadir`, built with the build
+      # type's optimisation): at -O1 they compile ~25 % faster than at -O3 (37 → 28 s for
+      # test_model.cpp), which CI's 30 minutes need, and their own arithmetic is IEEE either way
+      # (-ffp-contract=off, no fast-math).
+      target_compile_options(${_name} PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O1>)
       if(NADIR_SANITIZE)
         # tests/alloc_counter.hpp leaves operator new to the sanitizer runtime.
         target_compile_definitions(${_name} PRIVATE NADIR_SANITIZER_BUILD=1)
