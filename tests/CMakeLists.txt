@@ -26,8 +26,10 @@ foreach(folder stl sim engine apps plot)
       # The test files only drive the product (the libraries and `nadir`, built with the build
       # type's optimisation): at -O1 they compile ~25 % faster than at -O3 (37 → 28 s for
       # test_model.cpp), which CI's 30 minutes need, and their own arithmetic is IEEE either way
-      # (-ffp-contract=off, no fast-math).
-      target_compile_options(${_name} PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O1>)
+      # (-ffp-contract=off, no fast-math). At -O1 GCC 12 reports its own avx512fintrin.h
+      # (`__Y` used uninitialized, the _mm512_undefined idiom, through Eigen's AVX-512 packets), the
+      # false positive the sanitizer builds silence too (top-level CMakeLists.txt).
+      target_compile_options(${_name} PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O1 -Wno-uninitialized>)
       if(NADIR_SANITIZE)
         # tests/alloc_counter.hpp leaves operator new to the sanitizer runtime.
         target_compile_definitions(${_name} PRIVATE NADIR_SANITIZER_BUILD=1)
