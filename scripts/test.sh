@@ -9,7 +9,7 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 echo "== release build and tests: $(( $(date +%s) - t0 )) s"
-# The sanitizer stages (docs/reliability.md; all of .ci/run took 25 min 13 s on 2 cores); NADIR_SANITIZERS=0
+# The sanitizer stages (docs/reliability.md; this whole script took 23 min 18 s on 2 cores); NADIR_SANITIZERS=0
 # skips them for a quick local run.
 if [ "${NADIR_SANITIZERS:-1}" = "1" ]; then
   bash scripts/sanitize.sh all
