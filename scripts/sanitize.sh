@@ -41,7 +41,10 @@ run_asan() {
   UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
     ctest --test-dir build-asan -L unit --output-on-failure --no-tests=error -j"$JOBS" --timeout 900
   stage_time "asan tests (label unit)" "$t0"; t0=$(date +%s)
-  # The fuzz tests of the readers (label slow) under the sanitizers too: 10^5 inputs each.
+  # The fuzz tests of the readers (label slow) under the sanitizers too, with 2·10^4 inputs each
+  # (the Release stage runs 10^5): an input costs 10-30x more here, and 10^5 took 301 s of the
+  # 45-minute CI budget once the PSS/E readers joined (2026-12-17), against about 60 s now.
+  NADIR_FUZZ_INPUTS=20000 \
   ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
     ctest --test-dir build-asan -L slow -R '^Fuzz' --output-on-failure --no-tests=error -j"$JOBS" --timeout 1200
   stage_time "asan fuzz tests" "$t0"

@@ -215,8 +215,6 @@ void run_all(const std::string& what, long count, const std::function<std::strin
   EXPECT_EQ(st.inputs, count);
 }
 
-constexpr long kInputs = 100000;
-
 TEST(FuzzCase, MatpowerImporterAcceptsOrThrowsInputErrorOnMutatedFiles) {
   const fs::path src = source_dir();
   const auto texts = seeds({src / "tests/bad_inputs/files/good3.m",
@@ -224,7 +222,7 @@ TEST(FuzzCase, MatpowerImporterAcceptsOrThrowsInputErrorOnMutatedFiles) {
                             nadir::test::matpower_case("case14.m")});
   ASSERT_EQ(texts.size(), 3u);
   run_all(
-      "matpower", kInputs,
+      "matpower", nadir::test::fuzz_inputs(),
       [&](std::mt19937_64& rng, long i) {
         const std::string& base = texts[static_cast<std::size_t>(i) % texts.size()];
         return i % 50 == 0 ? base : mutate_text(rng, base, kMatpowerTokens);
@@ -245,7 +243,7 @@ TEST(FuzzCase, JsonCaseReaderAcceptsOrThrowsInputErrorOnMutatedTextAndTrees) {
   std::vector<nlohmann::json> trees;
   for (const auto& t : texts) trees.push_back(nlohmann::json::parse(t));
   run_all(
-      "json case", kInputs,
+      "json case", nadir::test::fuzz_inputs(),
       [&](std::mt19937_64& rng, long i) {
         const std::size_t k = static_cast<std::size_t>(i) % texts.size();
         if (i % 2 == 0) return mutate_text(rng, texts[k], kJsonTokens);
@@ -278,7 +276,7 @@ TEST(FuzzCase, SidecarReaderAcceptsOrThrowsInputErrorOnMutatedSidecars) {
 })";
   const nlohmann::json tree = nlohmann::json::parse(sidecar);
   run_all(
-      "sidecar", kInputs,
+      "sidecar", nadir::test::fuzz_inputs(),
       [&](std::mt19937_64& rng, long i) {
         if (i % 2 == 0) return mutate_text(rng, sidecar, kJsonTokens);
         nlohmann::json j = tree;

@@ -136,14 +136,12 @@ void run_all(const std::string& what, long count, const std::function<std::strin
   EXPECT_GT(accepted, count / 100) << what;
 }
 
-constexpr long kInputs = 100000;
-
 TEST(FuzzPsse, RawReaderAcceptsOrThrowsInputErrorOnMutatedFiles) {
   std::vector<std::string> seeds;
   for (const char* f : {"ieee14.raw", "kundur.raw", "wscc9.raw"})
     seeds.push_back(read_text(nadir::test::psse_case(f)));
   run_all(
-      "psse raw", kInputs,
+      "psse raw", nadir::test::fuzz_inputs(),
       [&](std::mt19937_64& rng, long i) {
         const std::string& base = seeds[static_cast<std::size_t>(i) % seeds.size()];
         return i % 50 == 0 ? base : mutate(rng, base, kRawTokens);
@@ -160,7 +158,7 @@ TEST(FuzzPsse, DyrReaderAcceptsOrThrowsInputErrorOnMutatedFiles) {
   const std::string d14 = read_text(nadir::test::psse_case("ieee14.dyr"));
   const std::string dk = read_text(nadir::test::psse_case("kundur_full.dyr"));
   run_all(
-      "psse dyr", kInputs,
+      "psse dyr", nadir::test::fuzz_inputs(),
       [&](std::mt19937_64& rng, long i) {
         const std::string& base = i % 2 == 0 ? d14 : dk;
         return i % 50 < 2 ? base : mutate(rng, base, kDyrTokens);

@@ -15,6 +15,7 @@
 #include "nadir/stl/program.hpp"
 #include "nadir/stl/spec.hpp"
 #include "stl/stl_test_util.hpp"
+#include "test_data.hpp"
 
 namespace nadir::stl {
 namespace {
@@ -102,17 +103,18 @@ void exercise(const std::string& text, bool as_formula, std::mt19937_64& rng, St
   ++st.evaluated;
 }
 
-TEST(FuzzParser, HundredThousandRandomInputsEitherParseOrThrowInputError) {
+TEST(FuzzParser, RandomInputsEitherParseOrThrowInputError) {
   std::mt19937_64 rng(0xC0FFEE);
   Stats st;
+  const long count = nadir::test::fuzz_inputs();
   const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < 100000; ++i) {
+  for (long i = 0; i < count; ++i) {
     std::string text;
     switch (i % 5) {
       case 0:
       case 1: text = token_soup(rng); break;
       case 2:
-      case 3: text = mutate(rng, testing::random_spec_text(rng, 1 + i % 4, i % 3 == 0)); break;
+      case 3: text = mutate(rng, testing::random_spec_text(rng, 1 + static_cast<int>(i % 4), i % 3 == 0)); break;
       default: text = random_bytes(rng); break;
     }
     exercise(text, i % 7 == 0, rng, st);
@@ -121,9 +123,11 @@ TEST(FuzzParser, HundredThousandRandomInputsEitherParseOrThrowInputError) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("fuzz: %ld inputs, %ld parsed, %ld compiled, %ld evaluated, %.1f s\n", st.inputs, st.parsed,
               st.compiled, st.evaluated, secs);
-  EXPECT_EQ(st.inputs, 100000);
-  EXPECT_GT(st.parsed, 10000);  // the mutations keep many inputs valid: deep paths are reached
-  EXPECT_GT(st.evaluated, 5000);
+  EXPECT_EQ(st.inputs, count);
+  // The mutations keep many inputs valid, so deep paths are reached: at 10^5 inputs about a fifth
+  // parse; a tenth (and a twentieth evaluated) leaves room for any seed.
+  EXPECT_GT(st.parsed, count / 10);
+  EXPECT_GT(st.evaluated, count / 20);
 }
 
 TEST(FuzzParser, PathologicalInputsAreRefusedWithoutExhaustingTheStack) {
