@@ -42,13 +42,14 @@ struct BisectFlags {
   std::string report;
   std::string shard;                 // --shard I/N ("" = Slurm job array or whole)
   std::vector<std::string> merge;    // --merge SHARD FILES
+  std::string shared_bound;          // --shared-bound FILE (shards only)
 };
 
 // The arguments that rebuild this bisection's problem in the merge: the command line without the
 // flags whose values the answer does not depend on (threads, outputs, progress) and the shard.
 std::vector<std::string> reproducible_arguments() {
-  static const std::vector<std::string> dropped_with_value = {"--shard", "--json", "--plot", "--report",
-                                                              "--threads", "--write-scenarios"};
+  static const std::vector<std::string> dropped_with_value = {"--shard", "--json", "--plot", "--report", "--threads",
+                                                              "--write-scenarios", "--shared-bound"};
   static const std::vector<std::string> dropped = {"--quiet"};
   const auto& all = raw_arguments();
   std::vector<std::string> out;
@@ -82,13 +83,23 @@ int run_shard(BisectFlags& f, const engine::Problem& pb, const engine::BisectOpt
   std::string path = engine::shard_path(f.json, choice.shard);
   if (const auto brace = path.find("{shard}"); brace != std::string::npos)  // one shard: shard_path keeps it
     path.replace(brace, 7, std::to_string(choice.shard.index));
+  std::optional<report::SharedBoundFile> bound;
+  engine::SharedBound exchange;
+  if (!f.shared_bound.empty()) {
+    std::error_code ec;
+    if (std::filesystem::weakly_canonical(f.shared_bound, ec) == std::filesystem::weakly_canonical(path, ec))
+      throw CLI::ValidationError("--shared-bound", "the bound file must not be the shard's own result file '" + path + "'");
+    bound.emplace(f.shared_bound, hash, choice.shard);
+    exchange = bound->exchange();
+  }
   report::BisectShardFile file;
   {
     const StopOnSignal stop;
     ProgressLine bar(!f.quiet && ::isatty(STDERR_FILENO) && ::isatty(STDOUT_FILENO), 70);
-    file.result = engine::bisect_shard(pb, bo, choice.shard, stop.flag(), [&](long done, long total, double mu_hat) {
-      bar.show(bisect_bar(done, total, mu_hat));
-    });
+    file.result = engine::bisect_shard(
+        pb, bo, choice.shard, stop.flag(),
+        [&](long done, long total, double mu_hat) { bar.show(bisect_bar(done, total, mu_hat)); },
+        bound ? &exchange : nullptr);
   }
   file.version = report::version_string();
   file.config_hash = hash;
@@ -138,6 +149,9 @@ int run_bisect(BisectFlags& f, CLI::App* cmd) {
   const bool sharded = !choice.origin.empty();  // --shard (0/1 too) or a Slurm job array
   if (sharded && !f.merge.empty())
     throw CLI::ValidationError("--merge", "--merge with --shard: the merge is one run over all the shards' files");
+  if (!f.shared_bound.empty() && !sharded)
+    throw CLI::ValidationError("--shared-bound", "a shared bound is exchanged between the shards of one bisection: "
+                                                 "give --shard I/N (or run in a Slurm job array)");
   if (sharded) return run_shard(f, pb, bo, choice, hash);
 
   engine::BisectSummary s;
@@ -196,6 +210,9 @@ Runner add_bisect_command(CLI::App& parent) {
   cmd->add_option("--merge", f->merge,
                   "Merge the shard files of this same bisection into the whole answer (or: nadir merge FILES)")
       ->expected(1, -1);
+  cmd->add_option("--shared-bound", f->shared_bound,
+                  "With --shard: a bound file the shards share (on a shared file system) to prune earlier; the "
+                  "answer is the same, only the cost drops (docs/scale.md)");
   return [f, cmd] { return with_json_on_error("bisect", f->json, [&] { return run_bisect(*f, cmd); }); };
 }
 

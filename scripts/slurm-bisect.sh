@@ -15,6 +15,9 @@
 # the few thresholds that matter, runs the audit and --validate once, and prints the same answer an
 # unsharded run gives (every number except the cost counters and the wall time).
 # Keep the array contiguous (0-49, not 0-49:2): shard indices are the task ids.
+# --shared-bound bisect/bound.json: the tasks share the lowest bound found so far and prune with it
+# (same answer, fewer scenario-steps; docs/scale.md "Shared bound"). Delete it before resubmitting
+# another bisection into the same folder: a bound of another configuration is refused.
 #
 # Cost (docs/scale.md, bench/scale.sh): ieee9 at 60 s is ~1.2·10⁴ steps per scenario and about
 # two passes per bisection; 2000 scenarios per task are ~5·10⁷ scenario-steps, minutes per task.
@@ -28,4 +31,4 @@
 set -euo pipefail
 mkdir -p bisect
 exec build/bin/nadir bisect --case ieee9 --horizon 60 --scenarios 100000 --seed 1 --validate 10000 \
-  --threads "${SLURM_CPUS_PER_TASK:-1}" --quiet --json bisect/shard.json
+  --threads "${SLURM_CPUS_PER_TASK:-1}" --quiet --json bisect/shard.json --shared-bound bisect/bound.json

@@ -94,7 +94,8 @@ std::vector<long long> thresholds(const Checker& checker, const Grid& grid,
 
 BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptions& options,
                                const Checker* validation_checker, const std::atomic<bool>* stop,
-                               const std::function<void(long, long, double)>& progress) {
+                               const std::function<void(long, long, double)>& progress,
+                               const SharedBound* shared) {
   options.validate_options(Q);
   if (checker.source().count() < Q)
     throw InputError("the scenario set holds " + std::to_string(checker.source().count()) +
@@ -143,6 +144,30 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
     const std::size_t need = keep - 1;
     return best.size() > need ? best[need].first : grid.top;
   };
+  // The bound a round is checked at: this run's own, or one above a shared bound b when that is
+  // lower. A scenario feasible at b + 1 has T > b, so at least `keep` scenarios of the whole
+  // bisection (those behind b) come before it and it cannot be among the `keep` smallest; every
+  // scenario with T ≤ b, ties with b's own included, is refined as without the bound.
+  auto round_index = [&]() -> long long {
+    long long hat = mu_hat_index();
+    if (shared == nullptr || !shared->read) return hat;
+    const std::optional<long long> b = shared->read();
+    if (b && (*b < 0 || *b >= grid.top))
+      throw InputError("shared bound: grid index " + std::to_string(*b) + " is not in 0 … " +
+                       std::to_string(grid.top - 1) + " (a bound of another bisection?)");
+    if (b && *b + 1 < hat) {
+      hat = *b + 1;
+      ++out.shared_bound_rounds;
+    }
+    return hat;
+  };
+  long long offered = grid.top;
+  auto offer_bound = [&] {
+    const long long own = mu_hat_index();
+    if (shared == nullptr || !shared->offer || own >= offered) return;
+    offered = own;
+    shared->offer(own, grid.mu(own));
+  };
   bool interrupted = false;
 
   if (options.naive) {
@@ -170,7 +195,7 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
     long start = 0, size = 1;
     while (start < Q && !interrupted) {
       const long end = std::min<long>(Q, start + size);
-      const long long hat = mu_hat_index();
+      const long long hat = round_index();
       std::vector<sim::LaneJob> jobs;
       for (long i = start; i < end; ++i) jobs.push_back({i, grid.mu(hat)});
       std::vector<CheckResult> res(jobs.size());
@@ -185,6 +210,7 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
           out.refined.emplace_back(bad[j], grid.mu(t[j]));
         }
         out.refinements += static_cast<long>(bad.size());
+        offer_bound();
       }
       start = end;
       size = std::min<long>(2 * size, options.round_size);
@@ -292,9 +318,9 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
 
 BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& options,
                      const Checker* validation_checker, const std::atomic<bool>* stop,
-                     const std::function<void(long, long, double)>& progress) {
+                     const std::function<void(long, long, double)>& progress, const SharedBound* shared) {
   const auto t0 = std::chrono::steady_clock::now();
-  BisectSummary out = bisect_scenarios(checker, Q, options, validation_checker, stop, progress);
+  BisectSummary out = bisect_scenarios(checker, Q, options, validation_checker, stop, progress, shared);
   out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

@@ -88,7 +88,8 @@ void BisectShardResult::validate() const {
 
 BisectShardResult bisect_shard(const Problem& problem, const BisectOptions& options, const Shard& shard,
                                const std::atomic<bool>* stop,
-                               const std::function<void(long, long, double)>& progress) {
+                               const std::function<void(long, long, double)>& progress,
+                               const SharedBound* shared) {
   shard.validate();
   if (options.naive)
     throw InputError("--shard with --all: every threshold of a sharded run is not kept; run --all unsharded");
@@ -106,7 +107,13 @@ BisectShardResult bisect_shard(const Problem& problem, const BisectOptions& opti
   o.curve = keep - 1;
   o.discard = std::min<int>(options.discard, static_cast<int>(subset.count()) - 1);
   if (o.curve > subset.count() - 1) o.curve = static_cast<int>(subset.count()) - 1;
-  const BisectSummary s = bisect(checker, subset.count(), o, nullptr, stop, progress);
+  // A shard with fewer than `keep` scenarios keeps all of them: its bound then is not one of the
+  // whole bisection's `keep`-th smallest, so it reads the shared bound but offers none.
+  SharedBound reader;
+  if (shared != nullptr) reader.read = shared->read;
+  const bool full_keep = std::max(o.discard, o.curve) + 1 == keep;
+  const SharedBound* exchange = shared == nullptr ? nullptr : (full_keep ? shared : &reader);
+  const BisectSummary s = bisect(checker, subset.count(), o, nullptr, stop, progress, exchange);
 
   BisectShardResult r;
   r.shard = shard;
@@ -123,6 +130,7 @@ BisectShardResult bisect_shard(const Problem& problem, const BisectOptions& opti
   std::sort(r.smallest.begin(), r.smallest.end());
   if (static_cast<int>(r.smallest.size()) > keep) r.smallest.resize(static_cast<std::size_t>(keep));
   r.refinements = s.refinements;
+  r.shared_bound_rounds = s.shared_bound_rounds;
   r.simulations = s.simulations;
   r.scenario_steps = s.scenario_steps;
   r.wall_seconds = s.wall_seconds;

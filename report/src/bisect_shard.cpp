@@ -1,6 +1,8 @@
 // Shard files of a sharded bisection (see bisect_shard.hpp).
 #include "nadir/report/bisect_shard.hpp"
 
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -40,6 +42,7 @@ Json bisect_shard_json(const BisectShardFile& f) {
   for (const auto& [t, i] : r.smallest) smallest.push_back({{"scenario", i}, {"threshold", t}});
   j["smallest"] = smallest;
   j["refinements"] = r.refinements;
+  j["shared_bound_rounds"] = r.shared_bound_rounds;
   j["simulations"] = r.simulations;
   j["scenario_steps"] = r.scenario_steps;
   j["wall_seconds"] = r.wall_seconds;
@@ -60,16 +63,21 @@ Json parse_file(const std::string& path) {
   }
 }
 
-// The field `key` of object `j`, of the type T. InputError naming the file and the field.
+// The field `key` of object `j`, of the type T. InputError naming the file (`what`: "bisect
+// shard 'PATH'") and the field.
 template <class T>
-T field(const Json& j, const char* key, const std::string& path) {
-  if (!j.is_object() || !j.contains(key))
-    throw InputError("bisect shard '" + path + "': missing field \"" + key + "\"");
+T field_of(const Json& j, const char* key, const std::string& what) {
+  if (!j.is_object() || !j.contains(key)) throw InputError(what + ": missing field \"" + key + "\"");
   try {
     return j.at(key).get<T>();
   } catch (const nlohmann::json::exception&) {
-    throw InputError("bisect shard '" + path + "': field \"" + key + "\" has the wrong type");
+    throw InputError(what + ": field \"" + key + "\" has the wrong type");
   }
+}
+
+template <class T>
+T field(const Json& j, const char* key, const std::string& path) {
+  return field_of<T>(j, key, "bisect shard '" + path + "'");
 }
 
 engine::BisectStatus status_from(const std::string& s, const std::string& path) {
@@ -107,6 +115,8 @@ BisectShardFile read_bisect_shard(const std::string& path) {
   for (const Json& e : field<Json>(j, "smallest", path))
     r.smallest.emplace_back(field<double>(e, "threshold", path), field<long>(e, "scenario", path));
   r.refinements = field<long>(j, "refinements", path);
+  // (Absent from the shard files of nadir before the shared bound: no shared bound was read.)
+  r.shared_bound_rounds = j.contains("shared_bound_rounds") ? field<long>(j, "shared_bound_rounds", path) : 0;
   r.simulations = field<long long>(j, "simulations", path);
   r.scenario_steps = field<long long>(j, "scenario_steps", path);
   r.wall_seconds = field<double>(j, "wall_seconds", path);
@@ -133,6 +143,84 @@ bool is_bisect_shard_file(const std::string& path) {
   }
 }
 
+// ---- Shared bound ----------------------------------------------------------------------------
+
+SharedBoundFile::SharedBoundFile(std::string path, std::string config_hash, engine::Shard shard)
+    : path_(std::move(path)), hash_(std::move(config_hash)), shard_(shard) {
+  const std::filesystem::path folder = std::filesystem::absolute(path_).parent_path();
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec))
+    throw InputError("--shared-bound '" + path_ + "': the folder " + folder.string() +
+                     " does not exist (it must be on a file system every shard sees)");
+  (void)read();  // refuses a file that is not this bisection's bound before any work is done
+}
+
+std::optional<long long> SharedBoundFile::read() const {
+  std::ifstream in(path_, std::ios::binary);
+  if (!in) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path_, ec)) return std::nullopt;  // no shard has written one yet
+    throw InputError("--shared-bound '" + path_ + "': the file exists but cannot be read");
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Json j;
+  try {
+    j = Json::parse(ss.str());
+  } catch (const nlohmann::json::exception&) {
+    throw InputError("--shared-bound '" + path_ + "' is not a nadir shared-bound file (not JSON): " +
+                     "it is neither used nor overwritten; give a new path");
+  }
+  if (!j.is_object() || !j.contains("kind") || j["kind"] != kSharedBoundKind)
+    throw InputError("--shared-bound '" + path_ + "' is not a nadir shared-bound file (no \"kind\": \"" +
+                     std::string(kSharedBoundKind) + "\"): it is neither used nor overwritten; give a new path");
+  const std::string what = "shared bound '" + path_ + "'";
+  if (field_of<int>(j, "format", what) != 1)
+    throw InputError(what + ": format " + std::to_string(field_of<int>(j, "format", what)) + " is not known to this nadir (1)");
+  const std::string hash = field_of<std::string>(j, "config_hash", what);
+  if (hash != hash_)
+    throw InputError("--shared-bound '" + path_ + "' belongs to another bisection (config " + hash + ", this run " +
+                     hash_ + "): give each bisection its own bound file, or delete the old one before its shards start");
+  const long long index = field_of<long long>(j, "index", what);
+  if (index < 0) throw InputError(what + ": index " + std::to_string(index) + " must be ≥ 0");
+  return index;
+}
+
+void SharedBoundFile::offer(long long index, double mu) {
+  if (const auto current = read(); current && *current <= index) return;
+  Json j;
+  j["kind"] = kSharedBoundKind;
+  j["format"] = 1;
+  j["config_hash"] = hash_;
+  j["index"] = index;
+  j["threshold"] = mu;
+  j["shard"] = std::to_string(shard_.index) + "/" + std::to_string(shard_.count);
+  // The temporary file's name is unique per shard (shards of one array may share a pid on
+  // different hosts), and in the bound's folder, so that rename replaces the file atomically.
+  const std::string tmp = path_ + ".tmp-" + std::to_string(shard_.index) + "-of-" + std::to_string(shard_.count);
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << j.dump() << "\n";
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw InputError("--shared-bound '" + path_ + "': cannot write " + tmp + " (folder not writable, disk full?)");
+    }
+  }
+  if (std::rename(tmp.c_str(), path_.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError("--shared-bound '" + path_ + "': rename of " + tmp + " failed");
+  }
+  ++writes_;
+}
+
+engine::SharedBound SharedBoundFile::exchange() {
+  engine::SharedBound b;
+  b.read = [this] { return read(); };
+  b.offer = [this](long long index, double mu) { offer(index, mu); };
+  return b;
+}
+
 std::string bisect_shard_text(const BisectShardFile& f, const std::string& path) {
   const engine::BisectShardResult& r = f.result;
   std::ostringstream out;
@@ -141,7 +229,10 @@ std::string bisect_shard_text(const BisectShardFile& f, const std::string& path)
   if (!r.smallest.empty())
     out << "smallest threshold of this shard: μ = " << r.smallest.front().first << " p.u. (scenario "
         << r.smallest.front().second << "); " << r.smallest.size() << " kept for the merge\n";
-  out << r.simulations << " simulations, " << r.scenario_steps << " scenario-steps\n";
+  out << r.simulations << " simulations, " << r.scenario_steps << " scenario-steps";
+  if (r.shared_bound_rounds > 0)
+    out << "; " << r.shared_bound_rounds << " rounds checked at the shared bound (another shard's, lower)";
+  out << "\n";
   if (path != "-") out << "shard file: " << path << " (merge: nadir merge SHARD FILES --json OUT)\n";
   return out.str();
 }

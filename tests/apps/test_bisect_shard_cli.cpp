@@ -58,6 +58,40 @@ TEST(BisectShardCli, ShardsMergedByNadirMergeGiveTheUnshardedJson) {
   }
 }
 
+TEST(BisectShardCli, SharedBoundFileGivesTheSameJsonForFewerScenarioSteps) {
+  const std::string p = "--case ieee9 --scenarios 400 --horizon 10";
+  Folder d("bisect_shared_bound");
+  const auto whole = run_nadir("bisect " + p + " --quiet --json " + (d / "whole.json"));
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const json want = answer(json::parse(slurp(d.dir / "whole.json")));
+  long long steps[2] = {0, 0};
+  for (int with = 0; with < 2; ++with) {
+    const std::string tag = with ? "with" : "without";
+    std::string files;
+    // One shard after the other (an array with one slot): each later shard reads the bound the
+    // earlier ones wrote.
+    for (int i = 0; i < 4; ++i) {
+      const auto r = run_nadir("bisect " + p + " --quiet --shard " + std::to_string(i) + "/4 --json " +
+                               (d / (tag + "{shard}.json")) + (with ? " --shared-bound " + (d / "bound.json") : ""));
+      ASSERT_EQ(r.code, 0) << r.err;
+      const std::string f = tag + std::to_string(i) + ".json";
+      const json shard = json::parse(slurp(d.dir / f));
+      steps[with] += shard.at("scenario_steps").get<long long>();
+      if (!with) {
+        EXPECT_EQ(shard.at("shared_bound_rounds"), 0);
+      }
+      files += " " + (d / f);
+    }
+    const auto m = run_nadir("merge" + files + " --quiet --json " + (d / (tag + "-merged.json")));
+    ASSERT_EQ(m.code, 0) << m.err;
+    EXPECT_EQ(answer(json::parse(slurp(d.dir / (tag + "-merged.json")))), want) << tag;
+  }
+  EXPECT_LT(steps[1], steps[0]);  // measured 1 677 848 against 2 302 320 scenario-steps
+  const json bound = json::parse(slurp(d.dir / "bound.json"));
+  EXPECT_EQ(bound.at("kind"), "nadir-bisect-bound");
+  EXPECT_GE(bound.at("threshold").get<double>(), want.at("mu_star").get<double>());
+}
+
 TEST(BisectShardCli, MergeNamesTheMissingTheRepeatedAndTheForeignShard) {
   Folder d("bisect_shard_bad");
   const std::string p = "--case smib --scenarios 30 --horizon 30 --quiet";

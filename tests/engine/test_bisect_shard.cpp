@@ -1,6 +1,7 @@
 // Sharded bisection: 1, 3 and 8 shards plus the merge give the unsharded answer, every number
 // (cost counters and wall time excepted); the merge refuses shards that are not one run.
 #include <algorithm>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,9 @@ void expect_same_answer(const BisectSummary& a, const BisectSummary& b, const st
   EXPECT_EQ(a.support_size, b.support_size) << what;
   EXPECT_EQ(a.eps_nonconvex, b.eps_nonconvex) << what;
   EXPECT_EQ(a.eps_convex.has_value(), b.eps_convex.has_value()) << what;
-  if (a.eps_convex && b.eps_convex) EXPECT_EQ(*a.eps_convex, *b.eps_convex) << what;
+  if (a.eps_convex && b.eps_convex) {
+    EXPECT_EQ(*a.eps_convex, *b.eps_convex) << what;
+  }
   EXPECT_EQ(a.critical_at_mu_star.feasible, b.critical_at_mu_star.feasible) << what;
   EXPECT_EQ(a.critical_at_mu_star.rho_lower, b.critical_at_mu_star.rho_lower) << what;
   EXPECT_EQ(a.critical_at_mu_star.rho_upper, b.critical_at_mu_star.rho_upper) << what;
@@ -148,6 +151,101 @@ TEST(BisectShard, MergeRefusesMissingDuplicatedAndForeignShards) {
   EXPECT_NE(message(s, names, other).find("different configuration"), std::string::npos);
   BisectShardResult foreign = bisect_shard(pb, bo, Shard{0, 2});
   EXPECT_NE(message({s[0], foreign}, {"a.json", "x.json"}, bo).find("shards of different runs"), std::string::npos);
+}
+
+// The shared bound between shards, kept in memory (the CLI keeps it in a file): the lowest index
+// offered so far, and every offer as μ, for the test to check.
+struct MemoryBound {
+  std::optional<long long> value;
+  std::vector<double> offers;
+  SharedBound exchange() {
+    SharedBound b;
+    b.read = [this] { return value; };
+    b.offer = [this](long long j, double mu) {
+      if (!value || j < *value) value = j;
+      offers.push_back(mu);
+    };
+    return b;
+  }
+};
+
+struct SharedRun {
+  BisectSummary merged;
+  long long steps = 0;        // scenario-steps of the shards (the merge's own excluded)
+  long shared_rounds = 0;
+  std::vector<double> offers;
+};
+
+SharedRun sharded_with_bound(const Problem& pb, const BisectOptions& bo, long count, bool use_bound) {
+  MemoryBound bound;
+  const SharedBound exchange = bound.exchange();
+  std::vector<BisectShardResult> shards;
+  std::vector<std::string> names;
+  SharedRun out;
+  // One after the other, as a job array with one slot would run them: every later shard starts
+  // from the earlier shards' bound, the largest saving the bound can give.
+  for (long i = 0; i < count; ++i) {
+    shards.push_back(bisect_shard(pb, bo, Shard{i, count}, nullptr, {}, use_bound ? &exchange : nullptr));
+    names.push_back("shard " + std::to_string(i));
+    out.steps += shards.back().scenario_steps;
+    out.shared_rounds += shards.back().shared_bound_rounds;
+  }
+  check_shards(shards, names, bo, pb.Q);
+  out.merged = merge_bisect_shards(pb, bo, shards);
+  out.offers = bound.offers;
+  return out;
+}
+
+TEST(BisectShard, SharedBoundGivesTheSameAnswerForFewerScenarioSteps) {
+  const Case cases[] = {
+      {"smib", 60.0, 300, 0, -1, 0},
+      {"smib", 60.0, 300, 2, 4, 50},
+      {"ieee9", 4.0, 40, 0, -1, 0},
+      {"ieee9", 4.0, 40, 1, 2, 16},
+  };
+  for (const Case& c : cases) {
+    const Problem pb = make(c.kase, c.horizon, c.Q);
+    BisectOptions bo;
+    bo.discard = c.discard;
+    bo.curve = c.curve;
+    bo.validate = c.validate;
+    const BisectSummary whole = bisect(pb, bo);
+    // Every threshold (naive run): the `keep`-th smallest of all Q is what any offered bound must
+    // stay at or above, or a shard could prune a scenario the answer needs.
+    BisectOptions all = bo;
+    all.naive = true;
+    all.validate = 0;
+    std::vector<double> t = bisect(pb, all).mu_i;
+    std::sort(t.begin(), t.end());
+    const std::size_t keep = static_cast<std::size_t>(std::max(c.discard, c.curve) + 1);
+    for (long n : {3L, 8L}) {
+      const std::string what = std::string(c.kase) + " r=" + std::to_string(c.discard) + " R=" +
+                               std::to_string(c.curve) + " shards=" + std::to_string(n);
+      const SharedRun with = sharded_with_bound(pb, bo, n, true);
+      const SharedRun without = sharded_with_bound(pb, bo, n, false);
+      expect_same_answer(with.merged, whole, what + " with the shared bound");
+      expect_same_answer(without.merged, whole, what + " without");
+      EXPECT_LT(with.steps, without.steps) << what;  // the point of the bound: less work
+      EXPECT_GT(with.shared_rounds, 0) << what;
+      EXPECT_EQ(without.shared_rounds, 0) << what;
+      ASSERT_FALSE(with.offers.empty()) << what;
+      for (double mu : with.offers) EXPECT_GE(mu, t[keep - 1]) << what;
+    }
+  }
+}
+
+TEST(BisectShard, ShardsSmallerThanKeepGiveTheAnswerAndOfferNoBound) {
+  // Q = 10, keep = 4, 4 shards of 3, 3, 2 and 2 scenarios: each shard keeps all its thresholds,
+  // and its 2nd or 3rd smallest says nothing about the 4th smallest of all Q, so it offers none.
+  const Problem pb = make("smib", 60.0, 10);
+  BisectOptions bo;
+  bo.curve = 3;
+  const BisectSummary whole = bisect(pb, bo);
+  ASSERT_EQ(whole.status, BisectStatus::kOk);
+  const SharedRun with = sharded_with_bound(pb, bo, 4, true);
+  expect_same_answer(with.merged, whole, "Q < N·keep with the shared bound");
+  EXPECT_TRUE(with.offers.empty());
+  expect_same_answer(sharded(pb, bo, 4), whole, "Q < N·keep");
 }
 
 TEST(BisectShard, RefusesAllAndMoreShardsThanScenarios) {

@@ -84,10 +84,23 @@ struct BisectSummary {
   AuditResult audit;
   ValidationResult validation;
   long refinements = 0;
+  long shared_bound_rounds = 0;    ///< rounds checked at a shared bound below this run's own
   long long simulations = 0;
   long long scenario_steps = 0;
   long long full_pass_steps = 0;   ///< Q · N: what one pass of every scenario to the end costs
   double wall_seconds = 0.0;       ///< of the whole bisection (audit and validation included)
+};
+
+/// A bound the shards of one sharded bisection share (bisect_shard.hpp, docs/scale.md "Shared
+/// bound"), in indices j of the bisection's grid μ_j = j·h: an upper bound on the `keep`-th
+/// smallest threshold index over all Q scenarios. A shard checks each round at min(own bound,
+/// j + 1) and offers its own `keep`-th smallest threshold whenever it drops. The answer does not
+/// depend on it (every scenario with T ≤ j is still refined); only the cost does.
+struct SharedBound {
+  /// The lowest index offered so far by any shard, if any (called once per round).
+  std::function<std::optional<long long>()> read;
+  /// This shard's `keep`-th smallest threshold: grid index and μ (p.u.), called each time it drops.
+  std::function<void(long long index, double mu)> offer;
 };
 
 /// Runs the falsification-driven bisection over scenarios 0 … Q−1 of checker.source().
@@ -97,7 +110,8 @@ struct BisectSummary {
 BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& options,
                      const Checker* validation_checker = nullptr,
                      const std::atomic<bool>* stop = nullptr,
-                     const std::function<void(long done, long total, double mu_hat)>& progress = {});
+                     const std::function<void(long done, long total, double mu_hat)>& progress = {},
+                     const SharedBound* shared = nullptr);
 
 /// The same on a problem: scenarios 0 … Q−1 of its scenario set and, with options.validate = M,
 /// M fresh scenarios of another random stream (make_validation_scenarios).

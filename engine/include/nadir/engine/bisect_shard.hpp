@@ -69,6 +69,7 @@ struct BisectShardResult {
   /// whole bisection; fewer when fewer of its scenarios bind below μ_max.
   std::vector<std::pair<double, long>> smallest;
   long refinements = 0;
+  long shared_bound_rounds = 0;  ///< rounds checked at another shard's (lower) shared bound
   long long simulations = 0;
   long long scenario_steps = 0;
   double wall_seconds = 0.0;
@@ -83,10 +84,13 @@ std::vector<long> shard_scenarios(long Q, const Shard& shard);
 /// Runs the falsification-driven bisection on the scenarios of one shard (no audit, no
 /// validation: they run once, in the merge). InputError for options the sharded run refuses
 /// (--all, more shards than scenarios). With a stop, status kInterrupted (such a shard cannot be
-/// merged).
+/// merged). `shared` (may be null): a bound the shards exchange (bisect.hpp, SharedBound); with
+/// it a shard may keep fewer than `keep` thresholds (those above another shard's bound cannot be
+/// among the `keep` smallest of all Q), and the merge's answer is the same.
 BisectShardResult bisect_shard(const Problem& problem, const BisectOptions& options,
                                const Shard& shard, const std::atomic<bool>* stop = nullptr,
-                               const std::function<void(long, long, double)>& progress = {});
+                               const std::function<void(long, long, double)>& progress = {},
+                               const SharedBound* shared = nullptr);
 
 /// Checks that the shards are one bisection split into count shards: the same Q, grid and keep,
 /// every shard 0 … count−1 exactly once, none interrupted. InputError naming the file (`names`,
