@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -146,15 +147,28 @@ void BM_MonitorNestedWindows(benchmark::State& state) {
 }
 BENCHMARK(BM_MonitorNestedWindows)->Unit(benchmark::kMillisecond);
 
+// The paper's own spec (`uk-paper`: ψ3, ψ4 are eventually[a,b] always[a,b], windows needed on a
+// range of times) over its 3600 s horizon, 8 lanes × 3 generators. Arg 0: the smooth recovery
+// above, monotone for most of ψ4's window, so its deques keep one entry per sample (the worst
+// case of the state, as a deterministic step disturbance gives); arg 1: the same with noise of
+// 2 mHz per sample, as a random disturbance on every step gives (a few entries per deque). The
+// monitor is reused (reset) as a simulator worker reuses it, after one untimed block.
 void BM_MonitorUkPaper(benchmark::State& state) {
   const int lanes = 8;
   const int G = 3;
   const Program p = uk_program(EndMode::kStrict, "uk-paper");
   const long steps = p.horizon() + 1;
-  const auto one = uk_signal(steps + 1);
+  auto one = uk_signal(steps + 1);
+  if (state.range(0) == 1) {
+    std::uint64_t r = 12345;  // a fixed LCG: the same noise in every run
+    for (long k = 0; k <= steps; ++k) {
+      r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+      one[3 * k] += 0.002 * (static_cast<double>(r >> 11) * 0x1.0p-53 - 0.5);
+    }
+  }
   std::vector<double> block(static_cast<std::size_t>(3 * G * lanes));
   BatchMonitor mon(p, G, lanes);
-  for (auto _ : state) {
+  auto run = [&] {
     mon.reset(lanes);
     for (long k = 0; k < steps; ++k) {
       for (int s = 0; s < 3; ++s)
@@ -165,11 +179,15 @@ void BM_MonitorUkPaper(benchmark::State& state) {
     }
     mon.finish(lanes);
     benchmark::DoNotOptimize(mon.lower(0));
-  }
+  };
+  run();
+  for (auto _ : state) run();
   state.SetItemsProcessed(state.iterations() * steps * lanes);
-  state.SetLabel("lane-steps/s, 3 instances, state " + std::to_string(mon.state_bytes() >> 20) + " MiB");
+  state.SetLabel(std::string(state.range(0) ? "noisy" : "smooth") +
+                 " recovery, lane-steps/s, 3 instances, state " +
+                 std::to_string(mon.state_bytes() >> 20) + " MiB");
 }
-BENCHMARK(BM_MonitorUkPaper)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_MonitorUkPaper)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 // The grid-code presets beside `uk` in the same run, 64 lanes × 3 generators over each preset's
 // own horizon: gb-sqss and ce read rocof_window (a history ring copied per push and lagged reads

@@ -3,10 +3,12 @@
 // violation, no allocation in push(), strict/truncate ends, lane moves.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -155,18 +157,27 @@ TEST(Monitor, PushDoesNotAllocate) {
     for (int l = 0; l < 8; ++l) ok = ok && mon.lower(l) == mon.upper(l);
     EXPECT_TRUE(ok) << name;
   }
-  // The general path too: nested windows, until, delays.
+  // The general path too: nested windows, until, delays. Range windows keep their deques sized
+  // by what the data needed so far (they double when full), so the first block may allocate a
+  // few times; a reused monitor (the simulator keeps one per worker) allocates nothing.
   const Program q = Program::compile(
       parse_formula("(x > 0 until[2,40] always[0,30] y > 0) or eventually[5,50] (x > 1 and G[0,9] y < 1)"),
       std::vector<std::string>{"x", "y"}, CompileOptions{});
   BatchMonitor mon(q, 2, 3);
-  mon.reset(3);
   std::vector<double> data(12);
+  auto block = [&] {
+    mon.reset(3);
+    for (long k = 0; k < 200; ++k) {
+      for (std::size_t i = 0; i < data.size(); ++i) data[i] = std::sin(0.1 * static_cast<double>(k + i));
+      mon.push(data.data(), 3, 3);
+    }
+  };
+  const long first = g_allocations.load();
+  block();
+  const long grown = g_allocations.load() - first;
+  EXPECT_LE(grown, 3 * 4);  // three deque arrays, 16 → 32 (a monotone half-period of ~31 samples)
   const long before = g_allocations.load();
-  for (long k = 0; k < 200; ++k) {
-    for (std::size_t i = 0; i < data.size(); ++i) data[i] = std::sin(0.1 * static_cast<double>(k + i));
-    mon.push(data.data(), 3, 3);
-  }
+  block();
   EXPECT_EQ(g_allocations.load(), before);
 }
 
@@ -318,19 +329,83 @@ TEST(Monitor, PresetsAgreeExactlyWithTheOfflineEvaluator) {
   }
 }
 
-TEST(Monitor, StateIsBoundedByTheWindowsNotTheSignal) {
-  // A range node keeps one deque per column sized by its window, whatever the signal length.
+TEST(Monitor, WindowStateGrowsWithWhatTheDataNeedsNotWithTheWindow) {
+  // A range node keeps a monotone deque per column: it starts small and doubles when a column's
+  // deque is full, up to one entry per sample of the window (a signal monotone over a window).
   const Program p = Program::compile(parse_formula("eventually[0,1000] always[0,1000] x > 0"),
                                      std::vector<std::string>{"x"}, CompileOptions{});
   BatchMonitor mon(p, 1, 4);
-  const std::size_t bytes = mon.state_bytes();
-  EXPECT_GT(bytes, 4u * 1001u * 24u);
-  EXPECT_LT(bytes, 4u * 1001u * 24u * 2u);
+  const std::size_t empty = mon.state_bytes();
+  EXPECT_LT(empty, 4u * 64u * 24u + 4096u);  // nothing sized by the 1001-sample window yet
+  auto run = [&](auto value) {
+    mon.reset(4);
+    std::vector<double> x(4);
+    for (long k = 0; k <= p.horizon(); ++k) {
+      for (int l = 0; l < 4; ++l) x[static_cast<std::size_t>(l)] = value(k, l);
+      mon.push(x.data(), 4, 4);
+    }
+    mon.finish(4);
+  };
+  // A constant signal is one run of equal values: one entry per column, no growth.
+  run([](long, int) { return 1.0; });
+  EXPECT_EQ(mon.state_bytes(), empty);
+  EXPECT_EQ(mon.lower(0), 1.0);
+  EXPECT_EQ(mon.decision(0).sample, 0);
+  // An oscillation keeps a few entries (the pending minima of a half period and a few older
+  // troughs), far fewer than the window's 1001 samples.
+  run([](long k, int l) { return 2.0 + std::sin(0.3 * static_cast<double>(k + l)); });
+  EXPECT_LT(mon.state_bytes(), 4u * 64u * 24u + 4096u);
+  // A signal increasing over the whole window keeps every sample of it: 1001 entries, so the
+  // deques reach 1001 entries per column and no more.
+  run([](long k, int l) { return 1.0 + static_cast<double>(k + l); });
+  const std::size_t full = mon.state_bytes();
+  EXPECT_GE(full, 4u * 1001u * 24u);
+  EXPECT_LT(full, 4u * 1024u * 24u + 4096u);
+  EXPECT_EQ(mon.lower(0), 1.0 + 1000.0);  // max over t ≤ 1000 of min over [t, t+1000] = x(1000)
+  // Reused: the grown deques serve the next block without allocating.
+  run([](long k, int l) { return 1.0 + static_cast<double>(k + l); });
+  EXPECT_EQ(mon.state_bytes(), full);
   EXPECT_THROW(BatchMonitor(p, 0, 4), InputError);
-  // Absurd nested windows are refused before anything is allocated.
+  // Absurd nested windows are refused before anything is allocated (their worst case).
   const Program huge = Program::compile(parse_formula("eventually[0,1000000000] always[0,1000000000] x > 0"),
                                         std::vector<std::string>{"x"}, CompileOptions{});
   EXPECT_THROW(BatchMonitor(huge, 3, 64), InputError);
+}
+
+// Ties in nested windows: the decision names the earliest sample that attains the binding value
+// (brute force over a signal of few values with long runs of repeats, as after a converged
+// simulation), whether the equal values come in consecutive runs (one deque entry) or apart.
+TEST(Monitor, NestedWindowTiesNameTheEarliestSample) {
+  const long W = 7;
+  const Program p = Program::compile(parse_formula("eventually[0,7] always[0,7] x > 0"),
+                                     std::vector<std::string>{"x"}, CompileOptions{});
+  std::mt19937_64 rng(5);
+  for (int iter = 0; iter < 2000; ++iter) {
+    const long n = 2 * W + 1;
+    std::vector<double> x(static_cast<std::size_t>(n));
+    std::uniform_int_distribution<int> v(0, 2);
+    std::bernoulli_distribution repeat(0.6);
+    for (long k = 0; k < n; ++k)
+      x[static_cast<std::size_t>(k)] = k > 0 && repeat(rng) ? x[static_cast<std::size_t>(k - 1)] : v(rng);
+    // ρ = max over t in [0, W] of min over s in [t, t + W]; ties: earliest t, then earliest s.
+    double best = -INFINITY;
+    long t_best = -1;
+    for (long t = 0; t <= W; ++t) {
+      const double m = *std::min_element(x.begin() + t, x.begin() + t + W + 1);
+      if (m > best) {
+        best = m;
+        t_best = t;
+      }
+    }
+    long s_best = t_best;
+    while (x[static_cast<std::size_t>(s_best)] != best) ++s_best;
+    BatchMonitor mon(p, 1, 1);
+    mon.reset(1);
+    for (long k = 0; k < n; ++k) mon.push(&x[static_cast<std::size_t>(k)], 1, 1);
+    mon.finish(1);
+    ASSERT_EQ(mon.lower(0), best);
+    ASSERT_EQ(mon.decision(0).sample, s_best) << "iteration " << iter;
+  }
 }
 
 }  // namespace

@@ -7,7 +7,12 @@
 // [lower, upper] that provably contains ρ(Ψ, 0) for every continuation of the prefix seen so far
 // (under EndMode::kTruncate "stopping now" is a continuation too), so the caller can stop a lane as
 // soon as ρ ≥ ε or ρ < ε is certain. Memory is bounded by the window lengths, never by the signal
-// length, and everything is allocated in the constructor: push() does not allocate.
+// length, and sized by what the data needs: a window needed on a range of times keeps its pending
+// extremes (a handful for a noisy signal, one entry per run of equal values, at most one per
+// sample of the window for a signal monotone over a whole window) in a buffer that doubles when
+// full; no buffer is zero-filled. push() allocates only when such a buffer grows (at most
+// log2(window) times in a monitor's life), so a monitor reused across blocks (reset) settles at
+// the size its data needs and then never allocates.
 //
 // How: ρ(Ψ, 0) needs each node of the (negation-normal-form) DAG only on a fixed range of sample
 // times. A temporal node needed at a single time is a running min/max accumulator per lane (every
@@ -34,7 +39,8 @@ struct Decision {
 
 class BatchMonitor {
  public:
-  /// Allocates all state for `instances` × `lanes` runs of `program` (copied, shared).
+  /// Allocates the state for `instances` × `lanes` runs of `program` (copied, shared). Throws
+  /// InputError when the worst case of the windows' state would exceed 16 GiB.
   BatchMonitor(const Program& program, int instances, int lanes);
   BatchMonitor(BatchMonitor&&) noexcept;
   BatchMonitor& operator=(BatchMonitor&&) noexcept;
@@ -44,7 +50,7 @@ class BatchMonitor {
   void reset(int active_lanes);
   /// Pushes the next sample (the same index k = samples_pushed() for every lane). The value of
   /// signal s, instance g, lane l is data[(s * instances + g) * lane_stride + l]; lane_stride ≥
-  /// active_lanes. Does not allocate.
+  /// active_lanes. Allocates only when a window buffer grows (see above).
   void push(const double* data, long lane_stride, int active_lanes);
   /// End of the signals. kStrict: throws InputError when fewer than horizon()+1 samples were
   /// pushed; kTruncate: clips the open windows at the last sample (docs/method.md §5). Afterwards
@@ -72,7 +78,7 @@ class BatchMonitor {
   std::vector<std::pair<double, double>> subformula_bounds(int lane) const;
   /// Copies lane src's state to lane dst (the simulator compacts finished lanes).
   void move_lane(int src, int dst);
-  /// Bytes of state allocated (all lanes and instances).
+  /// Bytes of state allocated now (all lanes and instances).
   std::size_t state_bytes() const;
 
   struct Impl;
