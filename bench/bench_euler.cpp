@@ -1,5 +1,6 @@
 // Scenario-steps per second of the batched Euler simulator driving the `uk` STL monitor (the
-// inner loop of every nadir command), for smib and ieee9, on 1 and 2 threads.
+// inner loop of every nadir command), for smib and ieee9, on 1 and 2 threads; and the paper's
+// `uk-paper` spec against `uk` on small repeated checks (BM_EulerSpec_ieee9_level).
 //
 //   build/bin/bench_euler --benchmark_out=euler.json --benchmark_out_format=json
 //
@@ -71,6 +72,35 @@ void BM_EulerUk_ieee9_level(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 
+// The paper's own spec against `uk` on the command (ieee9, buses 1, 3, 7, 9 disturbed,
+// 100 s, 20 scenarios, one thread): a refinement level's check, repeated. `uk-paper` has windows
+// needed on a range of times (eventually[a,b] always[a,b]); its monitor state must be sized by
+// what the data needs and kept by the Checker across checks. A monitor that zero-filled window
+// buffers (3600 s / 5 ms samples per lane) per check would make this ~300× slower than `uk`,
+// which is what this benchmark is for. Arg: 0 = uk, 1 = uk-paper; compare the two in one run.
+void BM_EulerSpec_ieee9_level(benchmark::State& state) {
+  tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+  engine::ProblemOptions o;
+  o.case_name = "ieee9";
+  o.spec = state.range(0) == 0 ? "uk" : "uk-paper";
+  o.horizon = 100.0;
+  o.scenarios = 20;
+  o.buses = {1, 3, 7, 9};
+  const engine::Problem pb = engine::make_problem(o);
+  const auto checker = pb.make_checker();
+  std::vector<sim::LaneJob> jobs;
+  for (int q = 1; q <= 7; ++q) jobs.push_back({3, 0.1 * q});  // feasible: every lane runs 100 s
+  std::vector<engine::CheckResult> res(jobs.size());
+  long long steps = 0;
+  for (auto _ : state) {
+    steps += checker->check(jobs, res).scenario_steps;
+    benchmark::DoNotOptimize(res.data());
+  }
+  state.counters["scenario_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.SetLabel(o.spec);
+}
+
 void BM_EulerUk_smib(benchmark::State& s) { run(s, "smib", 1800.0, 0.1, true); }
 void BM_EulerUk_ieee9(benchmark::State& s) { run(s, "ieee9", 30.0, 0.1, true); }
 
@@ -78,5 +108,6 @@ void BM_EulerUk_ieee9(benchmark::State& s) { run(s, "ieee9", 30.0, 0.1, true); }
 
 BENCHMARK(BM_EulerUk_smib)->ArgsProduct({{1, 2}, {0}})->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EulerUk_ieee9_level)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EulerSpec_ieee9_level)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EulerUk_ieee9)->ArgsProduct({{1, 2}, {0, 8, 16, 32, 64, 128}})->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

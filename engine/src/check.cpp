@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -54,12 +55,49 @@ CheckResult verdict_of(const stl::BatchMonitor& mon, int lane, double eps, sim::
   return r;
 }
 
-// Feeds the Euler simulator's samples into one vectorised monitor; writes verdicts by job index.
+}  // namespace
+
+// The monitors of a Checker's Euler workers, kept between checks: building one per worker and
+// check would redo the growth of its window buffers (and their page faults) on every one of a
+// bisection's hundreds of small checks. All monitors of a pool have the same shape.
+class MonitorPool {
+ public:
+  MonitorPool(const stl::Program& program, int m, int lanes) : program_(program), m_(m), lanes_(lanes) {}
+  std::unique_ptr<stl::BatchMonitor> take() {
+    {
+      const std::lock_guard<std::mutex> lock(mu_);
+      if (!free_.empty()) {
+        auto mon = std::move(free_.back());
+        free_.pop_back();
+        return mon;
+      }
+    }
+    return std::make_unique<stl::BatchMonitor>(program_, m_, lanes_);
+  }
+  void give(std::unique_ptr<stl::BatchMonitor> mon) {
+    const std::lock_guard<std::mutex> lock(mu_);
+    free_.push_back(std::move(mon));
+  }
+
+ private:
+  const stl::Program& program_;
+  int m_, lanes_;
+  std::mutex mu_;
+  std::vector<std::unique_ptr<stl::BatchMonitor>> free_;
+};
+
+namespace {
+
+// Feeds the Euler simulator's samples into one vectorised monitor (taken from the Checker's pool
+// and given back when the check ends); writes verdicts by job index.
 class MonitorObserver final : public sim::StepObserver {
  public:
-  MonitorObserver(const stl::Program& program, int m, int lanes, double eps, bool early_stop,
-                  std::span<CheckResult> results)
-      : mon_(program, m, lanes), eps_(eps), early_stop_(early_stop), results_(results) {}
+  MonitorObserver(MonitorPool& pool, double eps, bool early_stop, std::span<CheckResult> results)
+      : pool_(pool), held_(pool.take()), mon_(*held_), eps_(eps), early_stop_(early_stop),
+        results_(results) {}
+  ~MonitorObserver() override { pool_.give(std::move(held_)); }
+  MonitorObserver(const MonitorObserver&) = delete;
+  MonitorObserver& operator=(const MonitorObserver&) = delete;
   // The monitor runs on the simulator's padded lanes (SampleBlock::lanes), so its loops stay
   // whole vectors too; only lanes below `active` are ever asked for a verdict.
   void begin_block(long first_job, std::span<const sim::LaneJob> jobs) override {
@@ -75,7 +113,9 @@ class MonitorObserver final : public sim::StepObserver {
   void finish(int active) override { mon_.finish(sim::padded_lanes(active)); }
 
  private:
-  stl::BatchMonitor mon_;
+  MonitorPool& pool_;
+  std::unique_ptr<stl::BatchMonitor> held_;
+  stl::BatchMonitor& mon_;
   double eps_;
   bool early_stop_;
   std::span<CheckResult> results_;
@@ -194,22 +234,25 @@ CheckResult run_cvode(CvodeWorker& wk, const Checker& ch, const sim::LaneJob& jo
                     decided ? sim::LaneEnd::kDecided : sim::LaneEnd::kCompleted, samples);
 }
 
-// Records lane 0's samples of a one-lane block.
+// Lane 0 of a one-lane block run to the end: its verdict, its sub-formula values and (when
+// `traj` is set) its samples.
 class RecordingObserver final : public sim::StepObserver {
  public:
-  RecordingObserver(const stl::Program& program, int m, int channels, double eps, Trajectory& t,
+  RecordingObserver(const stl::Program& program, int m, int channels, double eps, Trajectory* t,
                     CheckResult& result)
       : mon_(program, m, 1), m_(m), channels_(channels), eps_(eps), traj_(t), result_(result) {}
   void begin_block(long, std::span<const sim::LaneJob>) override { mon_.reset(1); }
   void on_sample(const sim::SampleBlock& b) override {
     mon_.push(b.signals, b.stride, b.active);
+    if (!traj_) return;
+    Trajectory& t = *traj_;
     for (int g = 0; g < m_; ++g) {
-      traj_.f.push_back(b.signals[g * b.stride]);
-      traj_.rocof.push_back(b.signals[(m_ + g) * b.stride]);
+      t.f.push_back(b.signals[g * b.stride]);
+      t.rocof.push_back(b.signals[(m_ + g) * b.stride]);
     }
-    traj_.zmax.push_back(b.signals[2 * m_ * b.stride]);
+    t.zmax.push_back(b.signals[2 * m_ * b.stride]);
     if (b.w)
-      for (int c = 0; c < channels_; ++c) traj_.w.push_back(b.w[c * b.stride]);
+      for (int c = 0; c < channels_; ++c) t.w.push_back(b.w[c * b.stride]);
   }
   bool lane_decided(int) const override { return false; }
   void end_lane(int lane, long, sim::LaneEnd how, long samples) override {
@@ -224,7 +267,7 @@ class RecordingObserver final : public sim::StepObserver {
   stl::BatchMonitor mon_;
   int m_, channels_;
   double eps_;
-  Trajectory& traj_;
+  Trajectory* traj_;
   CheckResult& result_;
 };
 
@@ -242,8 +285,11 @@ Checker::Checker(const sim::LureModel& model, const stl::Program& program,
                      " steps but the horizon needs " + std::to_string(options_.euler.steps));
   // The Euler simulator refuses an unstable Δt unless allowed. CVODE runs never build it: the
   // continuous-time reference has no step-size stability limit (that is what it is for).
-  if (options_.integrator == Integrator::kEuler)
+  if (options_.integrator == Integrator::kEuler) {
     euler_ = std::make_unique<sim::EulerSimulator>(model, options_.euler);
+    monitors_ = std::make_unique<MonitorPool>(program, model.m,
+                                              sim::padded_lanes(options_.euler.batch_size));
+  }
 }
 
 Checker::~Checker() = default;
@@ -256,8 +302,7 @@ CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
     throw std::invalid_argument("Checker::check: results shorter than jobs");
   if (options_.integrator == Integrator::kEuler) {
     const sim::EulerCounters c = euler_->run(source_, jobs, [&] {
-      return std::make_unique<MonitorObserver>(program_, model_.m, sim::padded_lanes(options_.euler.batch_size),
-                                               options_.eps, options_.early_stop, results);
+      return std::make_unique<MonitorObserver>(*monitors_, options_.eps, options_.early_stop, results);
     });
     counters.simulations = c.lanes;
     counters.scenario_steps = c.lane_steps;
@@ -278,15 +323,18 @@ CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
   return counters;
 }
 
-TrajectoryResult simulate_trajectory(const Checker& checker, const sim::LaneJob& job) {
+namespace {
+
+TrajectoryResult run_to_end(const Checker& checker, const sim::LaneJob& job, bool keep) {
   TrajectoryResult out;
   out.trajectory.dt = checker.options().euler.dt;
   const auto& md = checker.model();
+  Trajectory* traj = keep ? &out.trajectory : nullptr;
   if (checker.options().integrator == Integrator::kCvode) {
     CvodeWorker wk;
     wk.integrator = std::make_unique<sim::CvodeIntegrator>(md, checker.options().cvode);
     wk.lane = std::make_unique<CvodeLane>(md, checker.program());
-    out.verdict = run_cvode(wk, checker, job, false, &out.trajectory);
+    out.verdict = run_cvode(wk, checker, job, false, traj);
     if (out.verdict.status == "ok") out.subformula_rho = wk.lane->monitor().subformula_values(0);
     return out;
   }
@@ -294,11 +342,21 @@ TrajectoryResult simulate_trajectory(const Checker& checker, const sim::LaneJob&
   eo.batch_size = 1;
   sim::EulerSimulator sim1(md, eo);
   auto ws = sim1.make_workspace();
-  RecordingObserver obs(checker.program(), md.m, md.channels(), checker.options().eps,
-                        out.trajectory, out.verdict);
+  RecordingObserver obs(checker.program(), md.m, md.channels(), checker.options().eps, traj,
+                        out.verdict);
   sim1.run_block(*ws, checker.source(), 0, std::span<const sim::LaneJob>(&job, 1), obs);
   out.subformula_rho = obs.subformulas;
   return out;
+}
+
+}  // namespace
+
+TrajectoryResult simulate_trajectory(const Checker& checker, const sim::LaneJob& job) {
+  return run_to_end(checker, job, true);
+}
+
+TrajectoryResult simulate_to_end(const Checker& checker, const sim::LaneJob& job) {
+  return run_to_end(checker, job, false);
 }
 
 }  // namespace nadir::engine

@@ -49,7 +49,11 @@ struct CheckCounters {
   double busy_seconds = 0.0;  ///< Euler: sim::EulerCounters::busy_seconds (0 for CVODE)
 };
 
+class MonitorPool;  // check.cpp: the STL monitors a Checker keeps for its workers
+
 /// Runs checks for one problem (model, spec program, scenarios). Immutable; thread-safe calls.
+/// The STL monitors of the Euler workers are kept between calls (a refinement makes hundreds of
+/// small checks): one is built per concurrently running worker, on first use, and reused.
 class Checker {
  public:
   /// The model, program and source must outlive the checker.
@@ -71,6 +75,7 @@ class Checker {
   const sim::ScenarioSource& source_;
   CheckOptions options_;
   std::unique_ptr<sim::EulerSimulator> euler_;
+  std::unique_ptr<MonitorPool> monitors_;
 };
 
 /// Trajectory of one scenario at one μ (for `nadir simulate`, plots and binding details):
@@ -91,5 +96,8 @@ struct TrajectoryResult {
   std::vector<double> subformula_rho;  ///< per named sub-formula, ρ at sample 0
 };
 TrajectoryResult simulate_trajectory(const Checker& checker, const sim::LaneJob& job);
+/// The same without keeping the trajectory (verdict and sub-formula values only; memory O(1) in
+/// the horizon).
+TrajectoryResult simulate_to_end(const Checker& checker, const sim::LaneJob& job);
 
 }  // namespace nadir::engine
