@@ -24,6 +24,9 @@ int run_guarded(const std::function<int()>& run) {
   } catch (const stl::InputError& e) {
     std::cerr << "nadir: error: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const engine::OptionError& e) {
+    std::cerr << "nadir: usage error: " << e.what() << "\n";
+    return kExitUsage;
   } catch (const engine::InputError& e) {
     std::cerr << "nadir: error: " << e.what() << "\n";
     return kExitBadInput;

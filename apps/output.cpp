@@ -80,6 +80,9 @@ int with_json_on_error(const char* command, const std::string& json_path, const 
   } catch (const stl::InputError& e) {
     write("bad_input", e.what());
     throw;
+  } catch (const engine::OptionError& e) {
+    write("usage_error", e.what());
+    throw;
   } catch (const engine::InputError& e) {
     write("bad_input", e.what());
     throw;

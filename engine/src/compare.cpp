@@ -15,6 +15,7 @@
 #include "nadir/engine/bisect.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/sim/error.hpp"
+#include "grid.hpp"
 
 namespace nadir::engine {
 
@@ -74,9 +75,7 @@ void CompareOptions::validate() const {
     fail("atol", num(atol_at_tightest), "must be > 0 (the state starts at 0), default 1e-12");
   if (mu < 0.0 || !std::isfinite(mu)) fail("mu", num(mu), "must be ≥ 0 p.u. (0 = the CVODE μ*_Q)");
   if (!(within > 0.0 && within < 1.0)) fail("within", num(within), "must lie in (0, 1), e.g. 0.01 for 1 %");
-  if (!(tol > 0.0) || !std::isfinite(tol)) fail("tol", num(tol), "must be > 0 (default 1e-6 p.u.)");
-  if (!(mu_max > tol) || !std::isfinite(mu_max))
-    fail("mu_max", num(mu_max), "must be finite and larger than tol = " + num(tol));
+  detail::validate_grid("CompareOptions", mu_max, tol);
 }
 
 std::optional<double> fit_order(std::span<const double> dts, std::span<const double> errs) {

@@ -15,14 +15,6 @@
 
 namespace nadir::engine::detail {
 
-Grid make_grid(double mu_max, double tol) {
-  const int levels = std::max(1, static_cast<int>(std::ceil(std::log2(mu_max / tol) / 3.0 - 1e-12)));
-  Grid g;
-  g.top = 1LL << (3 * levels);
-  g.h = std::ldexp(mu_max, -3 * levels);
-  return g;
-}
-
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }

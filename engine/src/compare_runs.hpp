@@ -13,6 +13,7 @@
 #include "nadir/engine/check.hpp"
 #include "nadir/engine/compare.hpp"
 #include "nadir/engine/problem.hpp"
+#include "grid.hpp"
 
 namespace nadir::engine::detail {
 
@@ -23,16 +24,8 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0);
 
-// The threshold grid of bisect.cpp (make_grid there): μ_j = j·h, h = μ_max·2^−K, K = 3·levels.
-// Must stay identical to it, so that the warm-started search below lands on the same grid points
-// as bisect's octasection (tests/engine/test_compare.cpp checks the two agree).
-struct Grid {
-  long long top = 0;
-  double h = 0.0;
-  double mu(long long j) const { return static_cast<double>(j) * h; }
-};
-
-Grid make_grid(double mu_max, double tol);
+// The threshold grid of bisect (grid.hpp: Grid, make_grid), so that the warm-started search lands
+// on the same grid points as bisect's refinement (tests/engine/test_compare.cpp checks the two agree).
 
 struct Built {
   std::unique_ptr<Problem> pb;

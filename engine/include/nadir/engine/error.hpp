@@ -11,4 +11,10 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// An option value outside its documented range (a usage error: the CLI exits with code 2).
+class OptionError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 }  // namespace nadir::engine
