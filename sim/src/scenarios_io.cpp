@@ -1,6 +1,8 @@
 // Scenario files: `.npy` float64 (Q, N, m+n) and CSV `scenario,step,w_0,…` (docs/method.md §4).
-// Both readers load the whole set into memory and check every value once, so that fill() is a
-// plain copy and a bad value is reported with its place before any simulation starts.
+// Both readers hold the whole set in memory and check every value once, so that fill() is a plain
+// copy and a bad value is reported with its place before any simulation starts. A `.npy` file is
+// memory-mapped and checked in place (a pipe is read into a buffer as its bytes arrive); a CSV
+// file is parsed into a vector.
 #include <algorithm>
 #include <bit>
 #include <cerrno>
@@ -8,11 +10,19 @@
 #include <charconv>
 #include <cstdlib>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <limits>
+#include <memory>
 #include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/scenarios.hpp"
@@ -30,10 +40,12 @@ std::string fmt(double v) {
   return std::string(buf, r.ptr);
 }
 
+// A whole scenario set in memory, laid out [scenario][step][channel]. The values live in `owner`:
+// a vector (CSV), a read-only map of the .npy file, or a buffer read from a pipe.
 class MemorySource final : public ScenarioSource {
  public:
-  MemorySource(std::vector<double> data, long q, long n, int c)
-      : data_(std::move(data)), q_(q), n_(n), c_(c) {}
+  MemorySource(std::shared_ptr<const void> owner, const double* data, long q, long n, int c)
+      : owner_(std::move(owner)), data_(data), q_(q), n_(n), c_(c) {}
   long count() const override { return q_; }
   int channels() const override { return c_; }
   long steps() const override { return n_; }
@@ -43,14 +55,52 @@ class MemorySource final : public ScenarioSource {
       throw std::out_of_range("ScenarioSource::fill: scenario " + std::to_string(i) + ", steps [" +
                               std::to_string(k0) + ", " + std::to_string(k0 + len) +
                               ") or output size out of range");
-    const double* src = data_.data() + (i * n_ + k0) * c_;
+    const double* src = data_ + (i * n_ + k0) * c_;
     std::copy(src, src + len * c_, out.data());
   }
 
  private:
-  std::vector<double> data_;
+  std::shared_ptr<const void> owner_;
+  const double* data_;
   long q_, n_;
   int c_;
+};
+
+std::unique_ptr<ScenarioSource> vector_source(std::vector<double> data, long q, long n, int c) {
+  auto owner = std::make_shared<std::vector<double>>(std::move(data));
+  const double* p = owner->data();
+  return std::make_unique<MemorySource>(std::move(owner), p, q, n, c);
+}
+
+// An open file descriptor, closed on destruction.
+struct Fd {
+  int fd = -1;
+  explicit Fd(int f) : fd(f) {}
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  ~Fd() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+// A read-only (copy-on-write when `writable`) private map of a whole file, unmapped on destruction.
+class FileMap {
+ public:
+  FileMap(int fd, std::size_t size, bool writable, const std::string& path) : size_(size) {
+    const int prot = PROT_READ | (writable ? PROT_WRITE : 0);
+    void* p = ::mmap(nullptr, size, prot, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (p == MAP_FAILED)
+      throw InputError("cannot map scenario file '" + path + "' into memory: " + std::strerror(errno));
+    p_ = p;
+  }
+  FileMap(const FileMap&) = delete;
+  FileMap& operator=(const FileMap&) = delete;
+  ~FileMap() { ::munmap(p_, size_); }
+  unsigned char* bytes() const { return static_cast<unsigned char*>(p_); }
+
+ private:
+  void* p_ = nullptr;
+  std::size_t size_ = 0;
 };
 
 // Checks one value; `where` describes its place for the message.
@@ -91,29 +141,65 @@ std::string npy_field(const std::string& header, const std::string& key, const s
   return v;
 }
 
-std::unique_ptr<ScenarioSource> read_npy(const std::string& path, std::ifstream& in, int channels,
-                                         long steps, bool allow_unbounded) {
-  char magic[8];
-  in.read(magic, 8);
-  if (!in) throw InputError(path + ": truncated .npy file (no header)");
-  const int major = static_cast<unsigned char>(magic[6]);
+// Reads exactly n bytes (fewer only at the end of the file); returns the count read.
+std::size_t read_fully(int fd, void* buf, std::size_t n, const std::string& path) {
+  std::size_t got = 0;
+  while (got < n) {
+    const ssize_t r = ::read(fd, static_cast<char*>(buf) + got, n - got);
+    if (r == 0) break;
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      throw InputError("reading scenario file '" + path + "' failed: " + std::strerror(errno));
+    }
+    got += static_cast<std::size_t>(r);
+  }
+  return got;
+}
+
+// Index of the first value that is not finite or (bound 1) has |w| > 1, or n when all are good.
+// One vectorisable pass per chunk; only a chunk with a bad value is searched again.
+std::size_t first_bad_value(const double* v, std::size_t n, double bound) {
+  constexpr std::size_t kChunk = 2048;
+  for (std::size_t a = 0; a < n; a += kChunk) {
+    const std::size_t e = std::min(n, a + kChunk);
+    bool bad = false;
+    for (std::size_t i = a; i < e; ++i) bad |= !(std::fabs(v[i]) <= bound);  // NaN: !(NaN <= b)
+    if (bad)
+      for (std::size_t i = a; i < e; ++i)
+        if (!(std::fabs(v[i]) <= bound)) return i;
+  }
+  return n;
+}
+
+void byte_swap(double* v, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    v[i] = std::bit_cast<double>(__builtin_bswap64(std::bit_cast<std::uint64_t>(v[i])));
+}
+
+// A .npy file is memory-mapped (a regular file) or read without zero-filling (a pipe), and its
+// values are checked in place: no second copy of the data is made. The shape is checked against
+// the file's size before anything of that size is mapped or allocated. `fd` is just past the magic.
+std::unique_ptr<ScenarioSource> read_npy(const std::string& path, int fd, int channels, long steps,
+                                         bool allow_unbounded) {
+  unsigned char pre[12];  // the caller has read the 6-byte magic: the fd is at the version
+  if (read_fully(fd, pre + 6, 4, path) != 4) throw InputError(path + ": truncated .npy file (no header)");
+  const int major = pre[6];
   std::uint32_t hlen = 0;
+  std::size_t offset = 10;
   if (major == 1) {
-    unsigned char b[2];
-    in.read(reinterpret_cast<char*>(b), 2);
-    hlen = b[0] | (b[1] << 8);
+    hlen = pre[8] | (pre[9] << 8);
   } else if (major == 2 || major == 3) {
-    unsigned char b[4];
-    in.read(reinterpret_cast<char*>(b), 4);
-    hlen = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
+    if (read_fully(fd, pre + 10, 2, path) != 2) throw InputError(path + ": truncated .npy header");
+    hlen = pre[8] | (pre[9] << 8) | (pre[10] << 16) | (static_cast<std::uint32_t>(pre[11]) << 24);
+    offset = 12;
   } else {
     throw InputError(path + ": unsupported .npy format version " + std::to_string(major) +
                      " (supported: 1, 2, 3)");
   }
-  if (!in || hlen > (1u << 24)) throw InputError(path + ": truncated or malformed .npy header");
+  if (hlen > (1u << 24)) throw InputError(path + ": truncated or malformed .npy header");
   std::string header(hlen, '\0');
-  in.read(header.data(), hlen);
-  if (!in) throw InputError(path + ": truncated .npy header");
+  if (read_fully(fd, header.data(), hlen, path) != hlen) throw InputError(path + ": truncated .npy header");
+  offset += hlen;
 
   const std::string descr = npy_field(header, "descr", path);
   bool swap = false;
@@ -162,28 +248,77 @@ std::unique_ptr<ScenarioSource> read_npy(const std::string& path, std::ifstream&
                      expected + "; hint: the steps must match horizon/dt and the channels the "
                      "case's m + n buses");
   const long q = shape[0];
+  // Bytes the shape claims, in 128 bits: a header may claim any shape.
+  const unsigned __int128 need = static_cast<unsigned __int128>(q) * static_cast<unsigned long>(steps) *
+                                 static_cast<unsigned long>(channels) * 8u;
+  auto decimal = [](unsigned __int128 v) {
+    std::string t;
+    do {
+      t.insert(t.begin(), static_cast<char>('0' + static_cast<int>(v % 10)));
+      v /= 10;
+    } while (v > 0);
+    return t;
+  };
+  auto truncated = [&](const std::string& has) {
+    return InputError(path + ": truncated .npy data: shape " + shape_text + " needs " +
+                      decimal(need) + " bytes of data, the file has " + has);
+  };
+  if (need > (static_cast<unsigned __int128>(1) << 62))
+    throw truncated("far fewer (no file holds that much)");
   const std::size_t total = static_cast<std::size_t>(q) * steps * channels;
-  std::vector<double> data(total);
-  in.read(reinterpret_cast<char*>(data.data()), static_cast<std::streamsize>(total * 8));
-  if (static_cast<std::size_t>(in.gcount()) != total * 8)
-    throw InputError(path + ": truncated .npy data: shape " + shape_text + " needs " +
-                     std::to_string(total * 8) + " bytes of data, the file has " +
-                     std::to_string(in.gcount()));
-  in.peek();
-  if (!in.eof())
-    throw InputError(path + ": .npy file has data beyond the " + shape_text +
-                     " array; hint: re-save it with np.save");
-  if (swap)
-    for (double& v : data)
-      v = std::bit_cast<double>(__builtin_bswap64(std::bit_cast<std::uint64_t>(v)));
-  for (std::size_t a = 0; a < total; ++a) {
-    check_value(data[a], allow_unbounded, path, [&] {
-      const std::size_t c = a % channels, k = (a / channels) % steps, s = a / channels / steps;
-      return "scenario " + std::to_string(s) + ", step " + std::to_string(k) + ", channel " +
+  const double bound = allow_unbounded ? std::numeric_limits<double>::max() : 1.0;
+  std::shared_ptr<const void> owner;
+  double* values = nullptr;
+  struct stat sb{};
+  if (::fstat(fd, &sb) != 0)
+    throw InputError("cannot stat scenario file '" + path + "': " + std::strerror(errno));
+  if (S_ISREG(sb.st_mode)) {
+    const std::size_t size = static_cast<std::size_t>(sb.st_size);
+    const std::size_t have = size - offset;  // offset ≤ size: the header was read from the file
+    if (need > have) throw truncated(std::to_string(have));
+    if (need < have)
+      throw InputError(path + ": .npy file has data beyond the " + shape_text +
+                       " array; hint: re-save it with np.save");
+    auto map = std::make_shared<FileMap>(fd, size, swap, path);
+    unsigned char* base = map->bytes() + offset;
+    if (reinterpret_cast<std::uintptr_t>(base) % alignof(double) == 0) {
+      values = reinterpret_cast<double*>(base);
+      owner = std::move(map);
+    } else {  // a header whose length breaks the alignment np.save keeps: one aligned copy
+      auto copy = std::shared_ptr<double[]>(std::make_unique_for_overwrite<double[]>(total));
+      std::memcpy(copy.get(), base, total * 8);
+      values = copy.get();
+      owner = std::move(copy);
+    }
+  } else {
+    // A pipe or a device: no size to check first, so the buffer grows with what arrives.
+    std::vector<double> data;
+    constexpr std::size_t kChunk = 1 << 17;  // values per read
+    while (data.size() < total) {
+      const std::size_t n = std::min(kChunk, total - data.size());
+      const std::size_t old = data.size();
+      data.resize(old + n);  // zero-fills at most one chunk beyond what has arrived
+      const std::size_t got = read_fully(fd, data.data() + old, n * 8, path);
+      if (got != n * 8) throw truncated(std::to_string(old * 8 + got));
+    }
+    char extra;
+    if (read_fully(fd, &extra, 1, path) != 0)
+      throw InputError(path + ": .npy file has data beyond the " + shape_text +
+                       " array; hint: re-save it with np.save");
+    auto vec = std::make_shared<std::vector<double>>(std::move(data));
+    values = vec->data();
+    owner = std::move(vec);
+  }
+  if (swap) byte_swap(values, total);
+  const std::size_t a = first_bad_value(values, total, bound);
+  if (a < total) {
+    check_value(values[a], allow_unbounded, path, [&] {
+      const std::size_t c = a % channels, k = (a / channels) % steps, sc = a / channels / steps;
+      return "scenario " + std::to_string(sc) + ", step " + std::to_string(k) + ", channel " +
              std::to_string(c);
     });
   }
-  return std::make_unique<MemorySource>(std::move(data), q, steps, channels);
+  return std::make_unique<MemorySource>(std::move(owner), values, q, steps, channels);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -309,7 +444,7 @@ std::unique_ptr<ScenarioSource> read_csv(const std::string& path, std::string te
                          std::to_string(k) + " (every scenario needs steps 0…" +
                          std::to_string(steps - 1) + ", N = horizon/dt)");
       }
-  return std::make_unique<MemorySource>(std::move(data), q, steps, channels);
+  return vector_source(std::move(data), q, steps, channels);
 }
 
 void check_write_range(const ScenarioSource& source, long first, long count) {
@@ -338,19 +473,30 @@ std::unique_ptr<ScenarioSource> read_scenarios_file(const std::string& path, int
   if (channels < 1 || steps < 1)
     throw InputError("reading '" + path + "': channels = " + std::to_string(channels) +
                      " and steps = " + std::to_string(steps) + " must both be ≥ 1");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open scenario file '" + path + "': " + std::strerror(errno));
-  char magic[6] = {};
-  in.read(magic, 6);
-  const bool is_npy = in.gcount() == 6 && std::memcmp(magic, "\x93NUMPY", 6) == 0;
   const bool npy_name =
       path.size() >= 4 && (path.compare(path.size() - 4, 4, ".npy") == 0 ||
                            path.compare(path.size() - 4, 4, ".NPY") == 0);
-  in.clear();
-  in.seekg(0);
-  if (is_npy) return read_npy(path, in, channels, steps, allow_unbounded);
-  if (npy_name)
-    throw InputError(path + ": named .npy but does not start with the .npy magic '\\x93NUMPY'");
+  {
+    Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+    if (fd.fd < 0) throw InputError("cannot open scenario file '" + path + "': " + std::strerror(errno));
+    struct stat sb{};
+    const bool regular = ::fstat(fd.fd, &sb) == 0 && S_ISREG(sb.st_mode);
+    char magic[6] = {};
+    // A regular file is sniffed with pread (the reader starts again at 0); a stream is .npy by
+    // name only (its first bytes cannot be read twice).
+    const bool is_npy = regular ? ::pread(fd.fd, magic, 6, 0) == 6 && std::memcmp(magic, "\x93NUMPY", 6) == 0
+                                : npy_name;
+    if (is_npy) {
+      if (!regular && (read_fully(fd.fd, magic, 6, path) != 6 || std::memcmp(magic, "\x93NUMPY", 6) != 0))
+        throw InputError(path + ": named .npy but does not start with the .npy magic '\\x93NUMPY'");
+      if (regular) ::lseek(fd.fd, 6, SEEK_SET);
+      return read_npy(path, fd.fd, channels, steps, allow_unbounded);
+    }
+    if (npy_name)
+      throw InputError(path + ": named .npy but does not start with the .npy magic '\\x93NUMPY'");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot open scenario file '" + path + "': " + std::strerror(errno));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return read_csv(path, std::move(text), channels, steps, allow_unbounded);
 }

@@ -11,8 +11,10 @@
 #include <fstream>
 #include <limits>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "nadir/sim/error.hpp"
@@ -197,6 +199,45 @@ TEST_F(ScenarioFiles, NpyShapeMismatchNamesFileShapeAndExpectation) {
   expect_input_error([&] { read_scenarios_file(path("fake.npy"), 1, 1); }, {"fake.npy", "magic"});
   expect_input_error([&] { read_scenarios_file(path("missing.npy"), 1, 1); },
                      {"cannot open", "missing.npy"});
+}
+
+// The shape a header claims is checked against the file's size before anything that large is
+// mapped or allocated: a 144-byte file claiming 10^15 scenarios is a clear error, not bad_alloc.
+TEST_F(ScenarioFiles, NpyShapeIsCheckedAgainstTheFileSizeFirst) {
+  const double d[4] = {0, 0, 0, 0};
+  write_text("huge.npy", npy_bytes("<f8", "(1000000000000000, 2, 2)", d, sizeof d));
+  expect_input_error([&] { read_scenarios_file(path("huge.npy"), 2, 2); },
+                     {"huge.npy", "truncated", "32000000000000000 bytes", "the file has 32"});
+  write_text("vast.npy", npy_bytes("<f8", "(9000000000000000000, 9000000000, 4)", d, sizeof d));
+  expect_input_error([&] { read_scenarios_file(path("vast.npy"), 4, 9000000000); },
+                     {"vast.npy", "truncated"});
+  write_text("long.npy", npy_bytes("<f8", "(1, 2, 2)", d, sizeof d) + std::string(8, '\0'));
+  expect_input_error([&] { read_scenarios_file(path("long.npy"), 2, 2); }, {"long.npy", "beyond"});
+}
+
+// A .npy that is not a regular file (a pipe: `--scenarios-file <(python make.py)`) cannot be
+// mapped; it is read as its bytes arrive, with the same checks.
+TEST_F(ScenarioFiles, NpyFromAPipeIsReadAndChecked) {
+  auto src = random_source(3, 7, 2);
+  write_scenarios_npy(path("w.npy"), *src, 0, 3);
+  std::ifstream in(path("w.npy"), std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const std::string& payload : {bytes, bytes.substr(0, bytes.size() - 8)}) {
+    const std::string fifo = path("p.npy");
+    fs::remove(fifo);
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << payload; });
+    if (payload.size() == bytes.size()) {
+      std::unique_ptr<ScenarioSource> back;
+      EXPECT_NO_THROW(back = read_scenarios_file(fifo, 2, 7));
+      writer.join();
+      ASSERT_TRUE(back);
+      expect_bitwise_equal(all_values(*back), all_values(*src));
+    } else {
+      expect_input_error([&] { read_scenarios_file(fifo, 2, 7); }, {"p.npy", "truncated"});
+      writer.join();
+    }
+  }
 }
 
 TEST_F(ScenarioFiles, NanInfAndOutOfRangeValuesNameTheirPlace) {
