@@ -1,6 +1,7 @@
 #include "problem_flags.hpp"
 
 #include <charconv>
+#include <map>
 #include <sstream>
 
 #include "nadir/engine/risk.hpp"
@@ -96,6 +97,16 @@ void add_bisect_flags(CLI::App* cmd, engine::BisectOptions& b, double& risk, con
   cmd->add_option("--validate", b.validate, validate_help);
   cmd->add_option("--audit-points", b.audit_points, "Grid points of the monotonicity audit")->capture_default_str();
   cmd->add_option("--round-size", b.round_size, "Largest round of the falsification pass")->capture_default_str();
+  cmd->add_option("--refinement", b.refinement,
+                  "Threshold search: secant (from the round's bound, with robustness values) or "
+                  "octasection (the plain search from [0, μ_max])")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, engine::Refinement>{{"secant", engine::Refinement::kSecant},
+                                                    {"octasection", engine::Refinement::kOctasection}}))
+      ->default_str("secant");
+  cmd->add_option("--refine-lanes", b.refine_lanes,
+                  "Lanes a refinement level fills at least (8 … 256; results do not depend on threads)")
+      ->capture_default_str();
   cmd->add_option("--risk", risk, "Target risk ε: choose the smallest Q that meets it (non-convex bound)");
 }
 

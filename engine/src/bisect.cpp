@@ -4,9 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/risk.hpp"
+#include "grid.hpp"
 
 namespace nadir::engine {
 
@@ -20,15 +22,20 @@ const char* to_string(BisectStatus status) {
   return "?";
 }
 
+const char* to_string(Refinement refinement) {
+  return refinement == Refinement::kSecant ? "secant" : "octasection";
+}
+
+Refinement refinement_from_string(std::string_view text) {
+  if (text == "secant") return Refinement::kSecant;
+  if (text == "octasection") return Refinement::kOctasection;
+  throw OptionError("unknown refinement '" + std::string(text) + "': expected secant or octasection");
+}
+
 void BisectOptions::validate_options(long Q) const {
   auto fail = [](const std::string& what) { throw InputError(what); };
   if (Q < 1) fail("Q = " + std::to_string(Q) + ": at least one scenario is needed (--scenarios 1000)");
-  if (!(tol > 0.0) || !std::isfinite(tol))
-    fail("tol = " + std::to_string(tol) + ": must be > 0 (default 1e-6 p.u.)");
-  if (!(mu_max > 0.0) || !std::isfinite(mu_max))
-    fail("mu_max = " + std::to_string(mu_max) + ": must be > 0 (default 100 p.u.)");
-  if (tol >= mu_max)
-    fail("tol = " + std::to_string(tol) + ": must be smaller than mu_max = " + std::to_string(mu_max));
+  detail::validate_grid("BisectOptions", mu_max, tol);
   if (!(beta > 0.0 && beta < 1.0))
     fail("beta = " + std::to_string(beta) + ": must lie in (0, 1) (default 0.05: 95 % confidence)");
   if (discard < 0 || discard >= Q)
@@ -39,57 +46,226 @@ void BisectOptions::validate_options(long Q) const {
     fail("audit_points = " + std::to_string(audit_points) + ": must be ≥ 0 (default 50)");
   if (validate < 0) fail("validate = " + std::to_string(validate) + ": must be ≥ 0");
   if (round_size < 1) fail("round_size = " + std::to_string(round_size) + ": must be ≥ 1");
+  if (refine_lanes < 8 || refine_lanes > 256)
+    throw OptionError("BisectOptions.refine_lanes = " + std::to_string(refine_lanes) +
+                      ": must lie in 8 … 256 (lanes a refinement level fills; default 16)");
 }
 
 namespace {
 
-// The fixed dyadic grid μ_j = j·h, h = μ_max·2^−K, K a multiple of 3 (octasection levels).
-struct Grid {
-  int levels = 0;        // K / 3
-  long long top = 0;     // 2^K: index of μ_max
-  double h = 0.0;
-  double mu(long long j) const { return static_cast<double>(j) * h; }
+using detail::Grid;
+using detail::make_grid;
+
+// A falsifying scenario's search on the grid: lo was found feasible (0 always is: the
+// undisturbed system was checked), hi infeasible; T = lo once hi = lo + 1. At each end, what the
+// check there said: g = ρ − ε (at lo a lower bound, exact when the check ran to the end; at hi an
+// upper bound, the check stopped at the first violation) and the piece of ρ that decided
+// (named sub-formula and generator instance; −1 when unknown).
+struct Bracket {
+  long scenario = 0;
+  long long lo = 0, hi = 0;
+  double g_lo = 0.0, g_hi = 0.0;
+  int sub_lo = -1, sub_hi = -1, inst_lo = -1, inst_hi = -1;
+  int kept_lo = 0, kept_hi = 0;  // levels in a row each end stayed where it was (Illinois)
+  bool done() const { return hi - lo <= 1; }
 };
 
-Grid make_grid(double mu_max, double tol) {
-  Grid g;
-  g.levels = std::max(1, static_cast<int>(std::ceil(std::log2(mu_max / tol) / 3.0 - 1e-12)));
-  g.top = 1LL << (3 * g.levels);
-  g.h = std::ldexp(mu_max, -3 * g.levels);
-  return g;
+// ρ − ε of the undisturbed system, for the spec and for each named sub-formula.
+struct AtZero {
+  double g = 0.0;
+  std::vector<double> sub;
+};
+
+// Octasection: the 7 points dividing the bracket into eighths (hi − lo is a power of 8 when the
+// bracket started as [0, top]).
+void octasection_probes(const Bracket& b, std::vector<long long>& out) {
+  const long long span = std::max<long long>(1, (b.hi - b.lo) / 8);
+  for (int q = 1; q <= 7; ++q)
+    if (b.lo + q * span < b.hi) out.push_back(b.lo + q * span);
 }
 
-// T(i) for every scenario in `scenarios`, by octasection on the grid from [0, top] (top assumed
-// infeasible). Level by level all scenarios advance together: 7 jobs per scenario per level.
-std::vector<long long> thresholds(const Checker& checker, const Grid& grid,
-                                  const std::vector<long>& scenarios, CheckCounters& counters) {
-  const std::size_t n = scenarios.size();
-  std::vector<long long> lo(n, 0), hi(n, grid.top);
-  std::vector<sim::LaneJob> jobs(n * 7);
-  std::vector<CheckResult> res(n * 7);
-  for (int level = 0; level < grid.levels; ++level) {
-    for (std::size_t s = 0; s < n; ++s) {
-      const long long span = (hi[s] - lo[s]) / 8;
-      for (int q = 1; q <= 7; ++q) jobs[s * 7 + q - 1] = {scenarios[s], grid.mu(lo[s] + q * span)};
+// Where ρ(μ) − ε crosses 0 inside the bracket, from what the checks at its ends said (NaN when
+// they said nothing usable, e.g. a diverged end at −∞):
+//  - both ends decided by the same piece (sub-formula and instance): regula falsi between them,
+//    an end kept for a second level having its value halved per extra level (Illinois);
+//  - else a piece taken through its value at μ = 0: each predicate is affine in the outputs,
+//    which are linear in μ for the linearised model, so a piece is close to a line from
+//    (0, ρ_piece(0)) (exact for a one-predicate sub-formula and the linearised model) — the
+//    piece that is tightest at lo (if lo > 0), else the one that broke the spec at hi;
+//  - else regula falsi on the spec's ρ between the ends.
+double estimate(const Bracket& b, const AtZero& z) {
+  const double lo = static_cast<double>(b.lo), hi = static_cast<double>(b.hi);
+  const double glo = std::ldexp(b.g_lo, -std::min(b.kept_lo > 1 ? b.kept_lo - 1 : 0, 60));
+  const double ghi = std::ldexp(b.g_hi, -std::min(b.kept_hi > 1 ? b.kept_hi - 1 : 0, 60));
+  auto falsi = [&](double gl, double gh) -> double {
+    if (!(std::isfinite(gl) && std::isfinite(gh) && gl >= 0.0 && gh < 0.0)) return NAN;
+    return lo + (hi - lo) * (gl / (gl - gh));
+  };
+  const bool same_piece = b.lo > 0 && b.sub_hi >= 0 && b.sub_lo == b.sub_hi && b.inst_lo == b.inst_hi;
+  if (same_piece) return falsi(glo, ghi);
+  auto intercept = [&](int sub) {  // ρ_piece(0) − ε, or NaN
+    return sub >= 0 && static_cast<std::size_t>(sub) < z.sub.size() ? z.sub[static_cast<std::size_t>(sub)]
+                                                                     : NAN;
+  };
+  // Through the feasible end first: its value is exact when its check ran to the end, where the
+  // infeasible end's is only the bound at the first violation.
+  const double c_lo = intercept(b.sub_lo);
+  if (b.lo > 0 && std::isfinite(c_lo) && std::isfinite(b.g_lo) && b.g_lo >= 0.0 && c_lo > b.g_lo) {
+    const double x = lo * (c_lo / (c_lo - b.g_lo));
+    if (x < hi) return x;
+  }
+  const double c_hi = intercept(b.sub_hi);
+  if (std::isfinite(c_hi) && c_hi > 0.0 && std::isfinite(b.g_hi) && b.g_hi < 0.0) {
+    const double x = hi * (c_hi / (c_hi - b.g_hi));
+    if (x > lo) return x;
+  }
+  return falsi(glo, ghi);
+}
+
+// The probes of one level of the secant refinement, ascending and distinct, inside (lo, hi): the
+// two grid points around the estimate and a fan outwards on each side whose gaps grow by a
+// constant factor up to an eighth of the room from the bracket's end, so that a good estimate
+// closes the bracket at once and a poor one still shrinks it. A bracket with at most k interior points is
+// checked point by point; without an estimate the level divides the bracket evenly.
+void secant_probes(const Bracket& b, const AtZero& z, int k, std::vector<long long>& out) {
+  const long long interior = b.hi - b.lo - 1;
+  if (interior <= k) {
+    for (long long j = b.lo + 1; j < b.hi; ++j) out.push_back(j);
+    return;
+  }
+  const double x = estimate(b, z);
+  if (!std::isfinite(x)) {
+    for (int q = 1; q <= k; ++q)
+      out.push_back(b.lo + static_cast<long long>(static_cast<double>(interior + 1) * q / (k + 1)));
+  } else {
+    const double xc = std::clamp(x, static_cast<double>(b.lo + 1), static_cast<double>(b.hi - 2));
+    const long long c0 = static_cast<long long>(std::floor(xc));
+    out.push_back(c0);
+    out.push_back(c0 + 1);
+    const int rest = k - 2;
+    const double room_lo = static_cast<double>(c0 - b.lo), room_hi = static_cast<double>(b.hi - c0 - 1);
+    int m = rest / 2, n = rest - m;
+    if (room_lo > room_hi) std::swap(m, n);  // an odd probe to the side with more room
+    auto fan = [&](double room, int count, long long from, int dir) {
+      if (count <= 0 || room <= 1.0) return;
+      // Distances s, s², …, s^count with s^count = 7/8 of the room: the outermost probe leaves
+      // an eighth of it (a poor estimate still shrinks the bracket by 8 on that side).
+      const double s = std::pow(0.875 * room, 1.0 / count);
+      double d = s;
+      for (int i = 0; i < count; ++i, d *= s) {
+        const long long j = from + dir * std::max<long long>(1, std::llround(d));
+        if (j > b.lo && j < b.hi) out.push_back(j);
+      }
+    };
+    fan(room_lo, m, c0, -1);
+    fan(room_hi, n, c0 + 1, +1);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+// A scenario to refine: infeasible at grid index `at`, where its check said `r`.
+struct Falsifier {
+  long scenario;
+  long long at;
+  CheckResult r;
+};
+
+// The smallest thresholds found so far, (T, scenario) sorted, of which the answer keeps `keep`.
+using Kept = std::vector<std::pair<long long, long>>;
+
+// T(i) for every falsifier, level by level: every level checks the probes of all unfinished
+// scenarios at once. With `kept` (the falsification pass; not --all), a refinement stops as soon
+// as its scenario cannot be among the `keep` smallest any more, (lo, i) being above the keep-th
+// smallest (T, scenario) known (T ≥ lo): its threshold is then −1 (not computed).
+std::vector<long long> thresholds(const Checker& checker, const Grid& grid, const BisectOptions& opt,
+                                  const std::vector<Falsifier>& bad, const AtZero& zero,
+                                  const Kept* kept, std::size_t keep, CheckCounters& counters,
+                                  long& levels) {
+  const std::size_t n = bad.size();
+  std::vector<char> dropped(n, 0);
+  Kept bound;  // upper bounds on (T, scenario): kept, finished brackets, open ones (hi − 1)
+  const double eps = checker.options().eps;
+  std::vector<Bracket> br(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    Bracket& b = br[s];
+    b.scenario = bad[s].scenario;
+    b.lo = 0;
+    b.g_lo = zero.g;
+    if (opt.refinement == Refinement::kOctasection) {
+      b.hi = grid.top;  // the plain search always starts from [0, μ_max]
+      b.g_hi = -INFINITY;
+    } else {
+      b.hi = bad[s].at;
+      b.g_hi = bad[s].r.rho_upper - eps;
+      b.sub_hi = bad[s].r.decision.subformula;
+      b.inst_hi = bad[s].r.decision.instance;
     }
+  }
+  std::vector<sim::LaneJob> jobs;
+  std::vector<CheckResult> res;
+  std::vector<std::size_t> first(n + 1);
+  std::vector<std::vector<long long>> probes(n);
+  while (true) {
+    if (kept && opt.refinement == Refinement::kSecant) {
+      bound = *kept;
+      for (std::size_t s = 0; s < n; ++s)
+        if (!dropped[s]) bound.emplace_back(br[s].hi - 1, br[s].scenario);  // T ≤ hi − 1
+      if (bound.size() >= keep) {
+        std::nth_element(bound.begin(), bound.begin() + static_cast<long>(keep - 1), bound.end());
+        const auto kth = bound[keep - 1];
+        for (std::size_t s = 0; s < n; ++s)
+          if (!dropped[s] && !br[s].done() && std::make_pair(br[s].lo, br[s].scenario) > kth) dropped[s] = 1;
+      }
+    }
+    std::size_t open = 0;
+    for (std::size_t s = 0; s < n; ++s) open += br[s].done() || dropped[s] ? 0 : 1;
+    if (open == 0) break;
+    // Probes per scenario: at least 7; more when few scenarios share the level's lanes.
+    const int k = opt.refinement == Refinement::kOctasection
+                      ? 7
+                      : std::max(7, opt.refine_lanes / static_cast<int>(open));
+    jobs.clear();
+    for (std::size_t s = 0; s < n; ++s) {
+      first[s] = jobs.size();
+      probes[s].clear();
+      if (br[s].done() || dropped[s]) continue;
+      if (opt.refinement == Refinement::kOctasection) octasection_probes(br[s], probes[s]);
+      else secant_probes(br[s], zero, k, probes[s]);
+      for (long long j : probes[s]) jobs.push_back({br[s].scenario, grid.mu(j)});
+    }
+    first[n] = jobs.size();
+    res.assign(jobs.size(), CheckResult{});
     const CheckCounters c = checker.check(jobs, res);
     counters.simulations += c.simulations;
     counters.scenario_steps += c.scenario_steps;
+    ++levels;
     for (std::size_t s = 0; s < n; ++s) {
-      const long long span = (hi[s] - lo[s]) / 8;
-      int first_bad = 8;
-      for (int q = 1; q <= 7; ++q) {
-        if (!res[s * 7 + q - 1].feasible) {
-          first_bad = q;
+      Bracket& b = br[s];
+      if (probes[s].empty()) continue;
+      const long long lo0 = b.lo, hi0 = b.hi;
+      // The sub-bracket below the first infeasible probe.
+      for (std::size_t q = 0; q < probes[s].size(); ++q) {
+        const CheckResult& r = res[first[s] + q];
+        if (!r.feasible) {
+          b.hi = probes[s][q];
+          b.g_hi = r.rho_upper - eps;
+          b.sub_hi = r.decision.subformula;
+          b.inst_hi = r.decision.instance;
           break;
         }
+        b.lo = probes[s][q];
+        b.g_lo = r.rho_lower - eps;
+        b.sub_lo = r.decision.subformula;
+        b.inst_lo = r.decision.instance;
       }
-      const long long base = lo[s];
-      lo[s] = base + (first_bad - 1) * span;
-      hi[s] = base + first_bad * span;
+      b.kept_lo = b.lo == lo0 ? b.kept_lo + 1 : 0;
+      b.kept_hi = b.hi == hi0 ? b.kept_hi + 1 : 0;
     }
   }
-  return lo;
+  std::vector<long long> t(n);
+  for (std::size_t s = 0; s < n; ++s) t[s] = dropped[s] ? -1 : br[s].lo;
+  return t;
 }
 
 BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptions& options,
@@ -116,11 +292,15 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
     out.scenario_steps = counters.scenario_steps;
   };
 
-  // μ = 0: the undisturbed system (x stays at the equilibrium) must meet the spec.
+  // μ = 0: the undisturbed system (x stays at the equilibrium) must meet the spec. It is run to
+  // the end, for the value of every sub-formula there.
+  std::vector<double> zero_subformulas;
   {
-    const sim::LaneJob zero{0, 0.0};
-    CheckResult r;
-    run(std::span<const sim::LaneJob>(&zero, 1), std::span<CheckResult>(&r, 1));
+    const TrajectoryResult z = simulate_to_end(checker, {0, 0.0});
+    const CheckResult& r = z.verdict;
+    counters.simulations += 1;
+    counters.scenario_steps += std::max(0L, r.samples - 1);
+    zero_subformulas = z.subformula_rho;
     out.at_zero = r;
     if (!r.feasible) {
       out.status = BisectStatus::kInfeasibleAtZero;
@@ -130,6 +310,10 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
     }
   }
 
+  const double eps = checker.options().eps;
+  AtZero zero;  // ρ − ε of the undisturbed system and of its sub-formulas (the secant's intercepts)
+  zero.g = out.at_zero.rho_lower - eps;
+  for (double v : zero_subformulas) zero.sub.push_back(v - eps);
   const std::size_t keep = static_cast<std::size_t>(std::max(options.discard, options.curve) + 1);
   // The `keep` smallest (T, scenario) found so far, sorted.
   std::vector<std::pair<long long, long>> best;
@@ -178,14 +362,16 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
       for (long i = start; i < end; ++i) jobs.push_back({i, options.mu_max});
       std::vector<CheckResult> res(jobs.size());
       run(jobs, res);
-      std::vector<long> bad;
+      std::vector<Falsifier> bad;
       for (std::size_t j = 0; j < jobs.size(); ++j)
-        if (!res[j].feasible) bad.push_back(jobs[j].scenario);
-      const auto t = thresholds(checker, grid, bad, counters);
+        if (!res[j].feasible) bad.push_back({jobs[j].scenario, grid.top, res[j]});
+      const auto t = thresholds(checker, grid, options, bad, zero, nullptr, keep, counters,
+                                out.refinement_levels);
       for (std::size_t j = 0; j < bad.size(); ++j) {
-        out.mu_i[bad[j]] = grid.mu(t[j]);
-        insert_best(t[j], bad[j]);
-        out.refined.emplace_back(bad[j], grid.mu(t[j]));
+        const long sc = bad[j].scenario;
+        out.mu_i[static_cast<std::size_t>(sc)] = grid.mu(t[j]);
+        insert_best(t[j], sc);
+        out.refined.emplace_back(sc, grid.mu(t[j]));
       }
       out.refinements += static_cast<long>(bad.size());
       if (progress) progress(end, Q, grid.mu(mu_hat_index()));
@@ -200,14 +386,16 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
       for (long i = start; i < end; ++i) jobs.push_back({i, grid.mu(hat)});
       std::vector<CheckResult> res(jobs.size());
       run(jobs, res);
-      std::vector<long> bad;
+      std::vector<Falsifier> bad;
       for (std::size_t j = 0; j < jobs.size(); ++j)
-        if (!res[j].feasible) bad.push_back(jobs[j].scenario);
+        if (!res[j].feasible) bad.push_back({jobs[j].scenario, hat, res[j]});
       if (!bad.empty()) {
-        const auto t = thresholds(checker, grid, bad, counters);
+        const auto t = thresholds(checker, grid, options, bad, zero, &best, keep, counters,
+                                  out.refinement_levels);
         for (std::size_t j = 0; j < bad.size(); ++j) {
-          insert_best(t[j], bad[j]);
-          out.refined.emplace_back(bad[j], grid.mu(t[j]));
+          if (t[j] < 0) continue;  // stopped: it cannot be among the kept thresholds
+          insert_best(t[j], bad[j].scenario);
+          out.refined.emplace_back(bad[j].scenario, grid.mu(t[j]));
         }
         out.refinements += static_cast<long>(bad.size());
         offer_bound();
@@ -233,37 +421,46 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
   }
   if (interrupted) out.status = BisectStatus::kInterrupted;
 
-  // Binding requirement: the critical scenario at μ*, run to the end.
-  if (out.critical_scenario >= 0) {
-    CheckOptions full = checker.options();
-    full.early_stop = false;
-    const Checker full_checker(checker.model(), checker.program(), checker.source(), full);
-    const sim::LaneJob job{out.critical_scenario, out.mu_star};
-    CheckResult r;
-    const CheckCounters c = full_checker.check(std::span<const sim::LaneJob>(&job, 1),
-                                               std::span<CheckResult>(&r, 1));
-    counters.simulations += c.simulations;
-    counters.scenario_steps += c.scenario_steps;
-    out.critical_at_mu_star = r;
-  }
-
-  // Audit (docs/method.md §6): the critical scenario(s) must be feasible on a grid in (0, μ*].
-  // (Skipped after an interruption: the user asked to stop, and μ̂ is only an upper bound.)
+  // Audit (docs/method.md §6): the critical scenario(s) must be feasible on a grid in (0, μ*], all in
+  // one check. (Skipped after an interruption: the user asked to stop, and μ̂ is only an upper
+  // bound.) Its last point is μ* itself.
+  std::optional<CheckResult> critical_run;  // the audit's check of (critical scenario, μ*)
   if (options.audit_points > 0 && out.critical_scenario >= 0 && out.mu_star > 0.0 && !interrupted) {
     out.audit.ran = true;
     out.audit.points = options.audit_points;
-    std::vector<long> audited;
-    for (std::size_t j = 0; j <= rank && j < best.size(); ++j) audited.push_back(best[j].second);
-    for (long s : audited) {
-      std::vector<sim::LaneJob> jobs;
+    std::vector<sim::LaneJob> jobs;
+    for (std::size_t k = 0; k <= rank && k < best.size(); ++k)
       for (int j = 1; j <= options.audit_points; ++j)
-        jobs.push_back({s, out.mu_star * static_cast<double>(j) / options.audit_points});
-      std::vector<CheckResult> res(jobs.size());
-      run(jobs, res);
-      for (std::size_t j = 0; j < jobs.size(); ++j)
-        if (!res[j].feasible) out.audit.infeasible_mu.push_back(jobs[j].mu);
+        jobs.push_back({best[k].second, j == options.audit_points
+                                            ? out.mu_star
+                                            : out.mu_star * static_cast<double>(j) / options.audit_points});
+    std::vector<CheckResult> res(jobs.size());
+    run(jobs, res);
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      if (!res[j].feasible) out.audit.infeasible_mu.push_back(jobs[j].mu);
+      if (jobs[j].scenario == out.critical_scenario && jobs[j].mu == out.mu_star) critical_run = res[j];
     }
     out.audit.passed = out.audit.infeasible_mu.empty();
+  }
+
+  // Binding requirement: the critical scenario at μ*, run to the end. A check that ran all its
+  // samples (a feasible verdict the monitor could only give at the end) is that run already.
+  if (out.critical_scenario >= 0) {
+    const long all_samples = checker.options().euler.steps + 1;
+    if (critical_run && critical_run->samples == all_samples) {
+      out.critical_at_mu_star = *critical_run;
+    } else {
+      CheckOptions full = checker.options();
+      full.early_stop = false;
+      const Checker full_checker(checker.model(), checker.program(), checker.source(), full);
+      const sim::LaneJob job{out.critical_scenario, out.mu_star};
+      CheckResult r;
+      const CheckCounters c = full_checker.check(std::span<const sim::LaneJob>(&job, 1),
+                                                 std::span<CheckResult>(&r, 1));
+      counters.simulations += c.simulations;
+      counters.scenario_steps += c.scenario_steps;
+      out.critical_at_mu_star = r;
+    }
   }
 
   // Risk (docs/method.md §7).

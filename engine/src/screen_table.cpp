@@ -121,7 +121,9 @@ std::string config_text(const ProblemOptions& o, const PointSet& points, const B
   line("bisect", "tol=" + num(b.tol) + " mu_max=" + num(b.mu_max) + " beta=" + num(b.beta) +
                      " discard=" + std::to_string(b.discard) + " curve=" + std::to_string(b.curve) +
                      " audit_points=" + std::to_string(b.audit_points) + " validate=" + std::to_string(b.validate) +
-                     " round_size=" + std::to_string(b.round_size) + " all=" + (b.naive ? "1" : "0"));
+                     " round_size=" + std::to_string(b.round_size) + " all=" + (b.naive ? "1" : "0") +
+                     " refinement=" + to_string(b.refinement) + " refine_lanes=" +
+                     std::to_string(b.refine_lanes));
   {
     std::string names;
     for (const auto& n : points.names) names += (names.empty() ? "" : ",") + n;

@@ -136,6 +136,8 @@ Json bisect_json(const engine::Problem& pb, const engine::BisectOptions& bo, con
   }
   if (extras.thresholds) j["mu_i"] = s.mu_i;
   j["refinements"] = s.refinements;
+  j["refinement"] = engine::to_string(bo.refinement);
+  j["refinement_levels"] = s.refinement_levels;
   j["simulations"] = s.simulations;
   j["scenario_steps"] = s.scenario_steps;
   j["full_pass_steps"] = s.full_pass_steps;

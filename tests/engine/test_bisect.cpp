@@ -2,7 +2,9 @@
 // agreement with naive per-scenario bisection, cost, and independence of threads/batch size.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -101,6 +103,110 @@ TEST(Bisect, FalsificationDrivenEqualsNaiveAndCostsLess) {
   }
 }
 
+// The secant refinement returns the plain octasection's grid point for every scenario whose
+// feasible set is an interval (on the grid both are "the feasible point below the first
+// infeasible one", which is then unique): every scenario's threshold (--all) on the built-in
+// cases, under both presets, and the thresholds the falsification pass refines from its bounds μ̂.
+TEST(Bisect, SecantRefinementFindsTheOctasectionThresholdOfEveryScenario) {
+  struct Run {
+    std::string kase, spec;
+    double horizon;
+  };
+  for (const Run& run : {Run{"smib", "uk", 200.0}, Run{"ieee9", "uk", 20.0}, Run{"smib", "uk-paper", 200.0},
+                         Run{"ieee9", "uk-paper", 100.0}}) {
+    ProblemOptions o;
+    o.case_name = run.kase;
+    o.spec = run.spec;
+    o.horizon = run.horizon;
+    o.scenarios = 120;
+    o.seed = 11;
+    const Problem pb = make_problem(o);
+    const auto checker = pb.make_checker();
+    BisectOptions bo;
+    bo.audit_points = 0;
+    bo.naive = true;
+    bo.refinement = Refinement::kOctasection;
+    const BisectSummary plain = bisect(*checker, pb.Q, bo);
+    bo.refinement = Refinement::kSecant;
+    const BisectSummary secant = bisect(*checker, pb.Q, bo);
+    const std::string what = run.kase + " " + run.spec;
+    ASSERT_EQ(secant.mu_i.size(), plain.mu_i.size()) << what;
+    for (std::size_t i = 0; i < plain.mu_i.size(); ++i) EXPECT_EQ(secant.mu_i[i], plain.mu_i[i]) << what << " scenario " << i;
+    EXPECT_LT(secant.scenario_steps, plain.scenario_steps) << what;
+    // The falsification pass: each refined scenario from its round's μ̂.
+    bo.naive = false;
+    const BisectSummary fast = bisect(*checker, pb.Q, bo);
+    for (const auto& [scenario, t] : fast.refined) EXPECT_EQ(t, plain.mu_i[static_cast<std::size_t>(scenario)]) << what;
+    EXPECT_EQ(fast.mu_star, plain.mu_star) << what;
+    EXPECT_EQ(fast.critical_scenario, plain.critical_scenario) << what;
+    bo.refinement = Refinement::kOctasection;
+    const BisectSummary fast_plain = bisect(*checker, pb.Q, bo);
+    EXPECT_EQ(fast.refinements, fast_plain.refinements) << what;  // the same falsifiers
+    EXPECT_LE(fast.refined.size(), fast_plain.refined.size()) << what;
+    std::printf("%s: --all %lld scenario-steps (octasection %lld, %ld levels against %ld); main pass %lld "
+                "(octasection %lld, %ld levels against %ld)\n",
+                what.c_str(), secant.scenario_steps, plain.scenario_steps, secant.refinement_levels,
+                plain.refinement_levels, fast.scenario_steps, fast_plain.scenario_steps, fast.refinement_levels,
+                fast_plain.refinement_levels);
+  }
+}
+
+// A feasible set that is not an interval: a spec met by small swings (calm), by large ones
+// (swing: it only asks that the frequency leave a band) as long as they stay within bound, and
+// broken in between. On the linearised model max |f − 50| is proportional to μ, so for each
+// scenario the feasible set is [0, a] ∪ [b, c] with a = 0.3 c and b = 0.34 c. For a non-interval
+// set the two searches may stop at different boundary points (both are grid points feasible
+// below an infeasible one); here the gap lies between octasection's first probes (μ_max/8 and
+// μ_max/4, μ_max = 1, c ≈ 0.45–0.6) and below the secant's first fan around its estimate of c, so
+// both find c (the test checks they agree). μ* is then a break point, and the audit (50 points
+// in (0, μ*], one of them at 0.32 μ*) must find the gap and withhold the convex bound.
+TEST(Bisect, AuditReportsTheBreakOfANonIntervalFeasibleSet) {
+  const std::string dir = ::testing::TempDir();
+  const std::string spec_path = dir + "/non_interval.stl";
+  {
+    std::FILE* f = std::fopen(spec_path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("param A = 0.024\nparam B = 0.0272\nparam C = 0.08\n"
+               "calm  := always[0s, 100s] (f >= 50 - A and f <= 50 + A)\n"
+               "swing := eventually[0s, 100s] (f <= 50 - B or f >= 50 + B)\n"
+               "bound := always[0s, 100s] (f >= 50 - C and f <= 50 + C)\n"
+               "spec := (calm or swing) and bound\n",
+               f);
+    std::fclose(f);
+  }
+  ProblemOptions o;
+  o.case_name = "smib";
+  o.spec = spec_path;
+  o.horizon = 100;
+  o.scenarios = 20;
+  o.seed = 3;
+  Problem pb = make_problem(o);
+  pb.check.euler.linear_only = true;  // max |f − 50| exactly proportional to μ
+  const auto checker = pb.make_checker();
+  BisectOptions bo;
+  bo.mu_max = 1.0;
+  bo.naive = true;
+  bo.audit_points = 0;
+  bo.refinement = Refinement::kOctasection;
+  const BisectSummary plain = bisect(*checker, pb.Q, bo);
+  bo.refinement = Refinement::kSecant;
+  const BisectSummary secant = bisect(*checker, pb.Q, bo);
+  ASSERT_EQ(plain.status, BisectStatus::kOk);
+  for (std::size_t i = 0; i < plain.mu_i.size(); ++i) EXPECT_EQ(secant.mu_i[i], plain.mu_i[i]) << "scenario " << i;
+  bo.naive = false;
+  bo.audit_points = 50;
+  const BisectSummary s = bisect(*checker, pb.Q, bo);
+  EXPECT_EQ(s.mu_star, plain.mu_star);
+  ASSERT_TRUE(s.audit.ran);
+  EXPECT_FALSE(s.audit.passed);
+  EXPECT_FALSE(s.audit.infeasible_mu.empty());
+  for (double mu : s.audit.infeasible_mu) {
+    EXPECT_GT(mu, 0.0);
+    EXPECT_LT(mu, s.mu_star);
+  }
+  EXPECT_FALSE(s.eps_convex.has_value());
+}
+
 TEST(Bisect, ResultIndependentOfThreadsAndBatchSize) {
   Problem pb = make("ieee9", 10.0, 300);
   BisectOptions bo;
@@ -191,6 +297,47 @@ TEST(Bisect, NotBindingBelowTheCapGivesSupportZero) {
   EXPECT_EQ(s.support_size, 0);
   EXPECT_EQ(s.mu_star, bo.mu_max);
   EXPECT_DOUBLE_EQ(s.eps_nonconvex, eps_nonconvex(0, 5, 0.05));
+}
+
+// μ_max / tol beyond 2^48 grid steps would overflow the grid index or make grid points
+// coincide in double precision (a silent wrong μ* before): refused as usage errors naming the
+// field. At the limit the grid still gives the default run's answer.
+TEST(BisectOptions, GridRangesAreValidatedAndTheFinestGridIsExact) {
+  auto refuses = [](double mu_max, double tol, const std::string& field) {
+    BisectOptions bo;
+    bo.mu_max = mu_max;
+    bo.tol = tol;
+    try {
+      bo.validate_options(10);
+      ADD_FAILURE() << "accepted mu_max " << mu_max << " tol " << tol;
+    } catch (const OptionError& e) {
+      EXPECT_NE(std::string(e.what()).find(field + " = "), std::string::npos) << e.what();
+    }
+  };
+  refuses(100.0, 1e-17, "tol");
+  refuses(1e13, 1e-6, "mu_max");
+  refuses(1e308, 1e-6, "mu_max");
+  refuses(1e308, 1e300, "mu_max");
+  refuses(INFINITY, 1e-6, "mu_max");
+  refuses(-1.0, 1e-6, "mu_max");
+  refuses(100.0, 0.0, "tol");
+  refuses(100.0, NAN, "tol");
+  refuses(100.0, 200.0, "tol");
+  BisectOptions ok;
+  ok.mu_max = 1e6;
+  ok.tol = std::ldexp(1e6, -48);
+  EXPECT_NO_THROW(ok.validate_options(10));
+  // The finest grid: 16 levels of 3 bits below μ_max = 1e6 p.u.
+  const Problem pb = make("smib", 100.0, 20);
+  const auto checker = pb.make_checker();
+  BisectOptions bo;
+  bo.audit_points = 0;
+  const BisectSummary normal = bisect(*checker, pb.Q, bo);
+  const BisectSummary fine = bisect(*checker, pb.Q, ok);
+  ASSERT_EQ(fine.status, BisectStatus::kOk);
+  EXPECT_EQ(fine.critical_scenario, normal.critical_scenario);
+  EXPECT_LE(std::fabs(fine.mu_star - normal.mu_star), normal.grid_step + fine.grid_step);
+  EXPECT_EQ(fine.grid_step, std::ldexp(1e6, -48));
 }
 
 TEST(BisectOptions, ValidateNamesFieldAndRule) {

@@ -3,29 +3,50 @@
 // of Q sampled normalised disturbances keeps ρ(Ψ, 0) ≥ ε, found by a falsification-driven
 // bisection, with its audit, its risk bounds (docs/method.md §7) and an optional validation.
 //
-// Thresholds. For scenario i, T(i) is found on a fixed dyadic grid μ_j = j·h, h = μ_max / 2^K,
-// K = 3·⌈log₂(μ_max/tol)/3⌉ (so h ≤ tol), by octasection from the bracket [0, μ_max]: each level
-// tests the 7 interior points of the current bracket at once (7 lanes of one simulator block) and
-// keeps the sub-bracket below the first infeasible point. T(i) is the largest grid point found
-// feasible: μ_i* ∈ [T(i), T(i) + h] when the feasible set is an interval [0, μ_i*] (docs/method.md §6),
-// and T(i) depends on scenario i alone — never on the order in which scenarios are processed.
+// Thresholds. For scenario i, T(i) is a point of a fixed dyadic grid μ_j = j·h, h = μ_max / 2^K,
+// K the smallest multiple of 3 with h ≤ tol (at most 48: μ_max/tol ≤ 2^48, checked by
+// validate_options): a grid point found feasible whose next grid point was found infeasible, so
+// μ_i* ∈ [T(i), T(i) + h] when the feasible set is an interval [0, μ_i*] (docs/method.md §6). Under
+// that assumption T(i) is the one boundary point of the grid, whatever search found it.
+//
+// Refinement (Refinement::kSecant, the default). A scenario that falsified the bound μ̂ is refined
+// from the bracket [0, μ̂] of the grid (0 is feasible: the undisturbed system was checked, μ̂ is
+// not). Each level simulates a set of grid points inside the bracket at once (lanes of simulator
+// blocks) and keeps the sub-bracket below the first infeasible point. The points are placed
+// around a regula-falsi estimate of the root of ρ(μ) − ε from the robustness the checks at the
+// bracket's ends already gave (Illinois: an end kept for a second level has its value halved),
+// fanning out geometrically to the ends of the bracket, so that a good estimate closes the bracket
+// in one more level and a bad one still shrinks it; a bracket of at most as many interior points
+// as probes is checked point by point. A level gives each scenario at least 7 probes and, when
+// few scenarios are being refined, up to refine_lanes / (scenarios) so that one level fills
+// several lane vectors (one per thread). Refinement::kOctasection is the plain search: 7 probes
+// per level dividing the bracket into eighths, from [0, μ_max]; T(i) then depends on scenario i
+// alone. The points a level probes depend only on the scenario's own results and on the fixed
+// round schedule, never on the thread count or batch size.
 //
 // Falsification. The bound μ̂ starts at μ_max. Scenarios are taken in rounds of fixed, growing
 // sizes (1, 2, 4, … up to round_size); every scenario of a round is checked once at the μ̂ of the
-// round's start, and only those that falsify it are refined (their T(i) computed, in parallel);
-// μ̂ then drops to the (r+1)-th smallest T found so far (r = discarded scenarios, 0 by default).
-// The rounds, their sizes and the grid are independent of thread count and simulator batch size,
-// so every number of the result is too.
+// round's start, and only those that falsify it are refined (concurrently: every level checks the
+// probes of all of them at once; with the secant refinement a scenario whose bracket lies above
+// the (r+1)-th smallest threshold known stops there, its T cannot matter); μ̂ then drops to the
+// (r+1)-th smallest T found so far (r = discarded scenarios, 0 by default). The rounds, their sizes and the grid are independent of
+// thread count and simulator batch size, so every number of the result is too.
 #include <atomic>
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "nadir/engine/check.hpp"
 #include "nadir/engine/problem.hpp"
 
 namespace nadir::engine {
+
+/// How a falsifying scenario's threshold is searched on the grid (see above).
+enum class Refinement { kSecant, kOctasection };
+const char* to_string(Refinement refinement);           ///< "secant" | "octasection"
+Refinement refinement_from_string(std::string_view text);  ///< InputError naming the choices
 
 struct BisectOptions {
   double tol = 1e-6;         ///< absolute tolerance on μ (p.u.); grid step h ≤ tol
@@ -37,7 +58,11 @@ struct BisectOptions {
   long validate = 0;         ///< M fresh scenarios checked at μ* (0 = no validation)
   int round_size = 256;      ///< largest round of the falsification pass
   bool naive = false;        ///< compute T(i) for every scenario (the oracle for tests, --all)
-  void validate_options(long Q) const;  ///< throws InputError naming field, value, rule, hint
+  Refinement refinement = Refinement::kSecant;  ///< threshold search (kOctasection: the plain one)
+  int refine_lanes = 16;     ///< lanes a refinement level fills at least (8 … 256), see above
+  /// Throws InputError (OptionError for a value out of its range) naming the field, the value,
+  /// the rule and a hint.
+  void validate_options(long Q) const;
 };
 
 /// One point of the resilience–risk trade-off.
@@ -79,11 +104,14 @@ struct BisectSummary {
   CheckResult critical_at_mu_star;   ///< verdict of the critical scenario at μ* (binding point)
   CheckResult at_zero;               ///< verdict of the undisturbed system (μ = 0)
   std::vector<double> mu_i;          ///< T(i) for every scenario (naive mode only; μ_max if ≥ μ_max)
-  std::vector<std::pair<long, double>> refined;  ///< (scenario, T) of every refined scenario
+  /// (scenario, T) of every refined scenario whose T was computed (the secant refinement stops a
+  /// scenario's search as soon as it cannot be among the kept smallest thresholds).
+  std::vector<std::pair<long, double>> refined;
   std::vector<CurvePoint> curve;
   AuditResult audit;
   ValidationResult validation;
-  long refinements = 0;
+  long refinements = 0;            ///< scenarios refined
+  long refinement_levels = 0;      ///< refinement levels run (checks of a round's probes)
   long shared_bound_rounds = 0;    ///< rounds checked at a shared bound below this run's own
   long long simulations = 0;
   long long scenario_steps = 0;
