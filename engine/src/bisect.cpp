@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <span>
+#include <utility>
 
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/risk.hpp"
@@ -174,99 +176,118 @@ struct Falsifier {
 // The smallest thresholds found so far, (T, scenario) sorted, of which the answer keeps `keep`.
 using Kept = std::vector<std::pair<long long, long>>;
 
-// T(i) for every falsifier, level by level: every level checks the probes of all unfinished
-// scenarios at once. With `kept` (the falsification pass; not --all), a refinement stops as soon
-// as its scenario cannot be among the `keep` smallest any more, (lo, i) being above the keep-th
-// smallest (T, scenario) known (T ≥ lo): its threshold is then −1 (not computed).
-std::vector<long long> thresholds(const Checker& checker, const Grid& grid, const BisectOptions& opt,
-                                  const std::vector<Falsifier>& bad, const AtZero& zero,
-                                  const Kept* kept, std::size_t keep, CheckCounters& counters,
-                                  long& levels) {
-  const std::size_t n = bad.size();
-  std::vector<char> dropped(n, 0);
-  Kept bound;  // upper bounds on (T, scenario): kept, finished brackets, open ones (hi − 1)
-  const double eps = checker.options().eps;
-  std::vector<Bracket> br(n);
-  for (std::size_t s = 0; s < n; ++s) {
-    Bracket& b = br[s];
-    b.scenario = bad[s].scenario;
+// The refinements in progress: each an open bracket, all advanced one level per check, their
+// probes checked together (and, in the falsification pass, beside the next round's checks).
+class Refiner {
+ public:
+  Refiner(const Grid& grid, const BisectOptions& opt, const AtZero& zero, double eps)
+      : grid_(grid), opt_(opt), zero_(zero), eps_(eps) {}
+
+  // Opens the refinement of a scenario found infeasible at grid index f.at.
+  void add(const Falsifier& f) {
+    Open o;
+    Bracket& b = o.b;
+    b.scenario = f.scenario;
     b.lo = 0;
-    b.g_lo = zero.g;
-    if (opt.refinement == Refinement::kOctasection) {
-      b.hi = grid.top;  // the plain search always starts from [0, μ_max]
+    b.g_lo = zero_.g;
+    if (opt_.refinement == Refinement::kOctasection) {
+      b.hi = grid_.top;  // the plain search always starts from [0, μ_max]
       b.g_hi = -INFINITY;
     } else {
-      b.hi = bad[s].at;
-      b.g_hi = bad[s].r.rho_upper - eps;
-      b.sub_hi = bad[s].r.decision.subformula;
-      b.inst_hi = bad[s].r.decision.instance;
+      b.hi = f.at;
+      b.g_hi = f.r.rho_upper - eps_;
+      b.sub_hi = f.r.decision.subformula;
+      b.inst_hi = f.r.decision.instance;
     }
+    if (b.done()) {
+      finished_.emplace_back(b.scenario, b.lo);
+      return;
+    }
+    open_.push_back(std::move(o));
   }
-  std::vector<sim::LaneJob> jobs;
-  std::vector<CheckResult> res;
-  std::vector<std::size_t> first(n + 1);
-  std::vector<std::vector<long long>> probes(n);
-  while (true) {
-    if (kept && opt.refinement == Refinement::kSecant) {
-      bound = *kept;
-      for (std::size_t s = 0; s < n; ++s)
-        if (!dropped[s]) bound.emplace_back(br[s].hi - 1, br[s].scenario);  // T ≤ hi − 1
-      if (bound.size() >= keep) {
-        std::nth_element(bound.begin(), bound.begin() + static_cast<long>(keep - 1), bound.end());
-        const auto kth = bound[keep - 1];
-        for (std::size_t s = 0; s < n; ++s)
-          if (!dropped[s] && !br[s].done() && std::make_pair(br[s].lo, br[s].scenario) > kth) dropped[s] = 1;
+
+  bool idle() const { return open_.empty(); }
+
+  // Appends one level's probes of every open bracket to `jobs`. With `kept` (the falsification
+  // pass; not --all), a secant refinement first stops once its scenario cannot be among the
+  // `keep` smallest thresholds: (lo, i) above the keep-th smallest of the upper bounds known on
+  // (T, scenario) — kept thresholds and hi − 1 of every open bracket (T ≥ lo, T ≤ hi − 1).
+  void probes(const Kept* kept, std::size_t keep, std::vector<sim::LaneJob>& jobs) {
+    if (kept && opt_.refinement == Refinement::kSecant && !open_.empty()) {
+      bound_ = *kept;
+      for (const Open& o : open_) bound_.emplace_back(o.b.hi - 1, o.b.scenario);
+      if (bound_.size() >= keep) {
+        std::nth_element(bound_.begin(), bound_.begin() + static_cast<long>(keep - 1), bound_.end());
+        const auto kth = bound_[keep - 1];
+        for (Open& o : open_)
+          if (std::make_pair(o.b.lo, o.b.scenario) > kth) {
+            finished_.emplace_back(o.b.scenario, -1);  // stopped: T not computed
+            o.b.hi = o.b.lo;                            // (removed below)
+          }
+        std::erase_if(open_, [](const Open& o) { return o.b.hi <= o.b.lo; });
       }
     }
-    std::size_t open = 0;
-    for (std::size_t s = 0; s < n; ++s) open += br[s].done() || dropped[s] ? 0 : 1;
-    if (open == 0) break;
     // Probes per scenario: at least 7; more when few scenarios share the level's lanes.
-    const int k = opt.refinement == Refinement::kOctasection
+    const int k = opt_.refinement == Refinement::kOctasection
                       ? 7
-                      : std::max(7, opt.refine_lanes / static_cast<int>(open));
-    jobs.clear();
-    for (std::size_t s = 0; s < n; ++s) {
-      first[s] = jobs.size();
-      probes[s].clear();
-      if (br[s].done() || dropped[s]) continue;
-      if (opt.refinement == Refinement::kOctasection) octasection_probes(br[s], probes[s]);
-      else secant_probes(br[s], zero, k, probes[s]);
-      for (long long j : probes[s]) jobs.push_back({br[s].scenario, grid.mu(j)});
+                      : std::max(7, opt_.refine_lanes / std::max(1, static_cast<int>(open_.size())));
+    for (Open& o : open_) {
+      o.probes.clear();
+      if (opt_.refinement == Refinement::kOctasection) octasection_probes(o.b, o.probes);
+      else secant_probes(o.b, zero_, k, o.probes);
+      for (long long j : o.probes) jobs.push_back({o.b.scenario, grid_.mu(j)});
     }
-    first[n] = jobs.size();
-    res.assign(jobs.size(), CheckResult{});
-    const CheckCounters c = checker.check(jobs, res);
-    counters.simulations += c.simulations;
-    counters.scenario_steps += c.scenario_steps;
-    ++levels;
-    for (std::size_t s = 0; s < n; ++s) {
-      Bracket& b = br[s];
-      if (probes[s].empty()) continue;
+  }
+
+  // The results of the probes, in the order probes() appended them: each bracket keeps the
+  // sub-bracket below its first infeasible probe.
+  void update(std::span<const CheckResult> res) {
+    std::size_t at = 0;
+    for (Open& o : open_) {
+      Bracket& b = o.b;
       const long long lo0 = b.lo, hi0 = b.hi;
-      // The sub-bracket below the first infeasible probe.
-      for (std::size_t q = 0; q < probes[s].size(); ++q) {
-        const CheckResult& r = res[first[s] + q];
+      for (std::size_t q = 0; q < o.probes.size(); ++q) {
+        const CheckResult& r = res[at + q];
         if (!r.feasible) {
-          b.hi = probes[s][q];
-          b.g_hi = r.rho_upper - eps;
+          b.hi = o.probes[q];
+          b.g_hi = r.rho_upper - eps_;
           b.sub_hi = r.decision.subformula;
           b.inst_hi = r.decision.instance;
           break;
         }
-        b.lo = probes[s][q];
-        b.g_lo = r.rho_lower - eps;
+        b.lo = o.probes[q];
+        b.g_lo = r.rho_lower - eps_;
         b.sub_lo = r.decision.subformula;
         b.inst_lo = r.decision.instance;
       }
+      at += o.probes.size();
       b.kept_lo = b.lo == lo0 ? b.kept_lo + 1 : 0;
       b.kept_hi = b.hi == hi0 ? b.kept_hi + 1 : 0;
+      if (b.done()) finished_.emplace_back(b.scenario, b.lo);
     }
+    std::erase_if(open_, [](const Open& o) { return o.b.done(); });
   }
-  std::vector<long long> t(n);
-  for (std::size_t s = 0; s < n; ++s) t[s] = dropped[s] ? -1 : br[s].lo;
-  return t;
-}
+
+  // (scenario, T) of the refinements finished (T = −1: stopped) since the last call.
+  std::vector<std::pair<long, long long>> take_finished() { return std::exchange(finished_, {}); }
+
+ private:
+  struct Open {
+    Bracket b;
+    std::vector<long long> probes;
+  };
+  const Grid& grid_;
+  const BisectOptions& opt_;
+  const AtZero& zero_;
+  double eps_;
+  std::vector<Open> open_;
+  std::vector<std::pair<long, long long>> finished_;
+  Kept bound_;
+};
+
+// Rounds of at least this many scenarios are checked beside the refinement levels of earlier
+// falsifiers, at the bound known then (a level is one lane vector; such a round is 8 or more).
+constexpr long kRideAlong = 64;
 
 BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptions& options,
                                const Checker* validation_checker, const std::atomic<bool>* stop,
@@ -354,56 +375,83 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
   };
   bool interrupted = false;
 
+  Refiner refiner(grid, options, zero, eps);
+  std::vector<sim::LaneJob> jobs;
+  std::vector<CheckResult> res;
+  auto check = [&] {
+    res.assign(jobs.size(), CheckResult{});
+    run(jobs, res);
+  };
   if (options.naive) {
     out.mu_i.assign(static_cast<std::size_t>(Q), options.mu_max);
     for (long start = 0; start < Q && !interrupted; start += options.round_size) {
       const long end = std::min<long>(Q, start + options.round_size);
-      std::vector<sim::LaneJob> jobs;
+      jobs.clear();
       for (long i = start; i < end; ++i) jobs.push_back({i, options.mu_max});
-      std::vector<CheckResult> res(jobs.size());
-      run(jobs, res);
-      std::vector<Falsifier> bad;
+      check();
       for (std::size_t j = 0; j < jobs.size(); ++j)
-        if (!res[j].feasible) bad.push_back({jobs[j].scenario, grid.top, res[j]});
-      const auto t = thresholds(checker, grid, options, bad, zero, nullptr, keep, counters,
-                                out.refinement_levels);
-      for (std::size_t j = 0; j < bad.size(); ++j) {
-        const long sc = bad[j].scenario;
-        out.mu_i[static_cast<std::size_t>(sc)] = grid.mu(t[j]);
-        insert_best(t[j], sc);
-        out.refined.emplace_back(sc, grid.mu(t[j]));
+        if (!res[j].feasible) {
+          refiner.add({jobs[j].scenario, grid.top, res[j]});
+          ++out.refinements;
+        }
+      while (!refiner.idle()) {
+        jobs.clear();
+        refiner.probes(nullptr, keep, jobs);
+        check();
+        ++out.refinement_levels;
+        refiner.update(res);
       }
-      out.refinements += static_cast<long>(bad.size());
+      for (const auto& [sc, t] : refiner.take_finished()) {
+        out.mu_i[static_cast<std::size_t>(sc)] = grid.mu(t);
+        insert_best(t, sc);
+        out.refined.emplace_back(sc, grid.mu(t));
+      }
       if (progress) progress(end, Q, grid.mu(mu_hat_index()));
       if (stop && stop->load()) interrupted = true;
     }
   } else {
+    // Rounds of sizes 1, 2, 4, … round_size, each checked at the bound of that moment; small
+    // rounds wait for the refinements before them (the bound drops fast), large ones are checked
+    // beside the refinement levels of the earlier falsifiers (both cores busy while a level of a
+    // few lanes runs). The order of events depends only on results, never on threads.
     long start = 0, size = 1;
-    while (start < Q && !interrupted) {
-      const long end = std::min<long>(Q, start + size);
-      const long long hat = round_index();
-      std::vector<sim::LaneJob> jobs;
-      for (long i = start; i < end; ++i) jobs.push_back({i, grid.mu(hat)});
-      std::vector<CheckResult> res(jobs.size());
-      run(jobs, res);
-      std::vector<Falsifier> bad;
-      for (std::size_t j = 0; j < jobs.size(); ++j)
-        if (!res[j].feasible) bad.push_back({jobs[j].scenario, hat, res[j]});
-      if (!bad.empty()) {
-        const auto t = thresholds(checker, grid, options, bad, zero, &best, keep, counters,
-                                  out.refinement_levels);
-        for (std::size_t j = 0; j < bad.size(); ++j) {
-          if (t[j] < 0) continue;  // stopped: it cannot be among the kept thresholds
-          insert_best(t[j], bad[j].scenario);
-          out.refined.emplace_back(bad[j].scenario, grid.mu(t[j]));
-        }
-        out.refinements += static_cast<long>(bad.size());
-        offer_bound();
+    auto collect = [&] {
+      for (const auto& [sc, t] : refiner.take_finished()) {
+        if (t < 0) continue;  // stopped: it cannot be among the kept thresholds
+        insert_best(t, sc);
+        out.refined.emplace_back(sc, grid.mu(t));
       }
-      start = end;
-      size = std::min<long>(2 * size, options.round_size);
-      if (progress) progress(start, Q, grid.mu(mu_hat_index()));
-      if (stop && stop->load()) interrupted = true;
+      offer_bound();  // when the keep-th smallest dropped
+    };
+    while ((start < Q && !interrupted) || !refiner.idle()) {
+      jobs.clear();
+      refiner.probes(&best, keep, jobs);
+      collect();
+      const std::size_t nprobe = jobs.size();
+      const bool round = start < Q && !interrupted && (nprobe == 0 || size >= kRideAlong);
+      const long long hat = round ? round_index() : grid.top;
+      const long end = round ? std::min<long>(Q, start + size) : start;
+      for (long i = start; i < end; ++i) jobs.push_back({i, grid.mu(hat)});
+      if (jobs.empty()) continue;  // every open refinement was stopped
+      check();
+      if (nprobe > 0) {
+        ++out.refinement_levels;
+        refiner.update(std::span<const CheckResult>(res.data(), nprobe));
+        collect();
+      }
+      if (round) {
+        for (std::size_t j = nprobe; j < jobs.size(); ++j)
+          if (!res[j].feasible) {
+            refiner.add({jobs[j].scenario, hat, res[j]});
+            ++out.refinements;
+          }
+        collect();
+        start = end;
+        size = std::min<long>(2 * size, options.round_size);
+        if (progress) progress(start, Q, grid.mu(mu_hat_index()));
+        // On a stop, no further round; the refinements under way finish (μ̂ then bounds μ*_Q).
+        if (stop && stop->load()) interrupted = true;
+      }
     }
   }
 

@@ -25,12 +25,18 @@
 // round schedule, never on the thread count or batch size.
 //
 // Falsification. The bound μ̂ starts at μ_max. Scenarios are taken in rounds of fixed, growing
-// sizes (1, 2, 4, … up to round_size); every scenario of a round is checked once at the μ̂ of the
-// round's start, and only those that falsify it are refined (concurrently: every level checks the
+// sizes (1, 2, 4, … up to round_size); every scenario of a round is checked once at the bound μ̂
+// of that moment, and only those that falsify it are refined (concurrently: every level checks the
 // probes of all of them at once; with the secant refinement a scenario whose bracket lies above
-// the (r+1)-th smallest threshold known stops there, its T cannot matter); μ̂ then drops to the
-// (r+1)-th smallest T found so far (r = discarded scenarios, 0 by default). The rounds, their sizes and the grid are independent of
-// thread count and simulator batch size, so every number of the result is too.
+// the (r+1)-th smallest threshold known stops there, its T cannot matter); μ̂ is the (r+1)-th
+// smallest T found so far (r = discarded scenarios, 0 by default). A round of fewer than 64
+// scenarios waits for the refinements before it; a larger round is checked beside their next
+// level (at the bound known before that level), so that both cores work while a level of a few
+// lanes runs. A scenario feasible at a bound is feasible below it when its feasible set is an
+// interval, which is what the whole pass relies on. The rounds, their sizes, the grid and the
+// order of events depend only on results, never on thread count or simulator batch size, so
+// every number of the result is independent of them.
+
 #include <atomic>
 #include <functional>
 #include <optional>
