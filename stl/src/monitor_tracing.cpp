@@ -2,8 +2,26 @@
 // a lane, followed from the root along the bound that decides.
 #include "monitor_impl.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace nadir::stl {
 using namespace detail;
+
+namespace {
+
+// Ties at rounding level are resolved to the first instance (or child): a value within
+// 1e-9·max(1, |best|) of the extremum counts as attaining it, so that which generator or
+// requirement is named does not depend on the CPU's last bit (FMA contraction, vector width,
+// another libm). ρ itself stays the exact extremum. 1e-9 is far above the rounding of a few
+// thousand Euler steps (~1e-13 relative) and far below any margin an engineer reads (≥ 1e-6).
+bool ties(double x, double best) {
+  if (x == best || (std::isnan(x) && std::isnan(best))) return true;
+  if (!std::isfinite(best) || !std::isfinite(x)) return false;
+  return std::abs(x - best) <= 1e-9 * std::max(1.0, std::abs(best));
+}
+
+}  // namespace
 
 // Follows the bound `upper` of node i down to where it comes from. Returns the sample and sets
 // `named` to the outermost named node on the path.
@@ -37,17 +55,19 @@ long BatchMonitor::Impl::trace(int i, bool upper, long col, int& named) const {
       return pm_wins ? s.pm_o[c] : s.acc_o[c];
     }
     default: {
+      // The extremum over the children, then the first child that ties with it (see ties()).
       const bool is_min = n.op == Op::kAnd;
-      std::size_t best = 0;
-      double bv = 0;
-      for (std::size_t k = 0; k < n.kids.size(); ++k) {
+      auto value = [&](std::size_t k) {
         const View v = kid_view(i, k, upper);
-        const double x = v.v ? v.v[col] : v.u;
-        if (k == 0 || (is_min ? x < bv : x > bv)) {
-          best = k;
-          bv = x;
-        }
+        return v.v ? v.v[col] : v.u;
+      };
+      double bv = value(0);
+      for (std::size_t k = 1; k < n.kids.size(); ++k) {
+        const double x = value(k);
+        if (is_min ? x < bv : x > bv) bv = x;
       }
+      std::size_t best = 0;
+      while (best + 1 < n.kids.size() && !ties(value(best), bv)) ++best;
       if (s.kid_slot[best] >= 0) {
         kid_named(n.kids[best].node);
         const int sl = s.kid_slot[best];
@@ -62,15 +82,13 @@ Decision BatchMonitor::decision(int lane) const {
   Decision dec;
   const bool use_upper = upper(lane) < detail::kInf;
   const auto v = impl_->probe_view(0, use_upper);
+  // ρ is the exact minimum over the instances; the instance named is the first that ties with it
+  // (see ties()).
+  auto value = [&](int g) { return v.v ? v.v[static_cast<std::size_t>(g) * lanes_ + lane] : v.u; };
+  double bv = value(0);
+  for (int g = 1; g < instances_; ++g) bv = std::min(bv, value(g));
   int best = 0;
-  double bv = 0;
-  for (int g = 0; g < instances_; ++g) {
-    const double x = v.v ? v.v[static_cast<std::size_t>(g) * lanes_ + lane] : v.u;
-    if (g == 0 || x < bv) {
-      best = g;
-      bv = x;
-    }
-  }
+  while (best + 1 < instances_ && !ties(value(best), bv)) ++best;
   dec.instance = best;
   dec.rho = bv;
   const long col = static_cast<long>(best) * lanes_ + lane;
