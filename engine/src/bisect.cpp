@@ -253,6 +253,7 @@ class Refiner {
           b.g_hi = r.rho_upper - eps_;
           b.sub_hi = r.decision.subformula;
           b.inst_hi = r.decision.instance;
+          note_break(o, res.subspan(at, o.probes.size()), q);
           break;
         }
         b.lo = o.probes[q];
@@ -271,17 +272,35 @@ class Refiner {
   // (scenario, T) of the refinements finished (T = −1: stopped) since the last call.
   std::vector<std::pair<long, long long>> take_finished() { return std::exchange(finished_, {}); }
 
+  // The breaks seen so far, in the order they were seen (which depends only on results).
+  const std::vector<RefinementBreak>& breaks() const { return breaks_; }
+
  private:
   struct Open {
     Bracket b;
     std::vector<long long> probes;
+    bool broke = false;  // a break of this scenario was recorded
   };
+
+  // A feasible probe above the level's first infeasible one (probe q) proves the scenario's
+  // feasible set is not an interval: recorded (the largest such probe), once per scenario. Every
+  // probe of a level is simulated, so this costs nothing; the search itself goes on below q.
+  void note_break(Open& o, std::span<const CheckResult> res, std::size_t q) {
+    if (o.broke) return;
+    for (std::size_t p = o.probes.size(); p-- > q + 1;)
+      if (res[p].feasible) {
+        breaks_.push_back({o.b.scenario, grid_.mu(o.probes[q]), grid_.mu(o.probes[p])});
+        o.broke = true;
+        return;
+      }
+  }
   const Grid& grid_;
   const BisectOptions& opt_;
   const AtZero& zero_;
   double eps_;
   std::vector<Open> open_;
   std::vector<std::pair<long, long long>> finished_;
+  std::vector<RefinementBreak> breaks_;
   Kept bound_;
 };
 
@@ -428,7 +447,9 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
       refiner.probes(&best, keep, jobs);
       collect();
       const std::size_t nprobe = jobs.size();
-      const bool round = start < Q && !interrupted && (nprobe == 0 || size >= kRideAlong);
+      // (The plain octasection keeps the strictly sequential pass: its counts are the reference.)
+      const bool ride_along = options.refinement == Refinement::kSecant && size >= kRideAlong;
+      const bool round = start < Q && !interrupted && (nprobe == 0 || ride_along);
       const long long hat = round ? round_index() : grid.top;
       const long end = round ? std::min<long>(Q, start + size) : start;
       for (long i = start; i < end; ++i) jobs.push_back({i, grid.mu(hat)});
@@ -454,6 +475,8 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
       }
     }
   }
+
+  out.breaks = refiner.breaks();
 
   // The answer: the (r+1)-th smallest threshold, or μ_max when fewer scenarios bind.
   if (best.size() > rank) {
@@ -515,8 +538,9 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
   out.eps_nonconvex = out.support_size == 0 ? eps_nonconvex(0, Q, options.beta)
                                             : eps_nonconvex(out.support_size, Q, options.beta);
   // The convex bound needs interval-shaped feasible sets: given only when the audit ran and
-  // found no break (never on trust, e.g. with --audit-points 0 or after an interruption).
-  if (out.audit.ran && out.audit.passed) {
+  // found no break and the refinement saw none (never on trust, e.g. with --audit-points 0 or
+  // after an interruption).
+  if (out.audit.ran && out.audit.passed && out.breaks.empty()) {
     out.eps_convex = options.discard == 0 ? eps_convex(Q, options.beta)
                                           : eps_discard(options.discard, Q, options.beta);
   }

@@ -50,6 +50,8 @@ void risk_text(std::ostream& out, const engine::Problem& pb, const engine::Bisec
   if (s.eps_convex)
     out << "  ε = " << *s.eps_convex << "  one-variable convex bound: holds because the audit found "
         << "the critical feasible set an interval [0, μ*]\n";
+  else if (!s.breaks.empty())
+    out << "  convex bound withheld: the refinement found a feasible set that is not an interval\n";
   else if (s.audit.ran)
     out << "  convex bound withheld: the audit found a feasible set that is not an interval\n";
   else
@@ -58,6 +60,12 @@ void risk_text(std::ostream& out, const engine::Problem& pb, const engine::Bisec
   if (s.audit.ran) {
     out << "audit: " << s.audit.points << " points in (0, μ*] on the critical scenario: "
         << (s.audit.passed ? "all feasible" : std::to_string(s.audit.infeasible_mu.size()) + " infeasible") << "\n";
+  }
+  if (!s.breaks.empty()) {
+    const engine::RefinementBreak& b = s.breaks.front();
+    out << "refinement: " << s.breaks.size() << " scenario(s) with a feasible set that is not an interval"
+        << " (first: scenario " << b.scenario << " infeasible at μ = " << b.infeasible_mu
+        << " p.u., feasible at μ = " << b.feasible_mu << " p.u.); their thresholds depend on the search\n";
   }
   if (s.validation.ran)
     out << "validation: " << s.validation.violations << " of " << s.validation.scenarios
@@ -120,6 +128,10 @@ Json bisect_json(const engine::Problem& pb, const engine::BisectOptions& bo, con
   audit["points"] = s.audit.points;
   audit["infeasible_mu"] = s.audit.infeasible_mu;
   j["audit"] = audit;
+  Json breaks = Json::array();  // the refinement's breaks: scenarios whose feasible set is not an interval
+  for (const auto& b : s.breaks)
+    breaks.push_back({{"scenario", b.scenario}, {"infeasible_mu", b.infeasible_mu}, {"feasible_mu", b.feasible_mu}});
+  j["refinement_breaks"] = breaks;
   Json val;
   val["ran"] = s.validation.ran;
   val["scenarios"] = s.validation.scenarios;

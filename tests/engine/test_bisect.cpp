@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <numbers>
+#include <span>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -141,8 +143,8 @@ TEST(Bisect, SecantRefinementFindsTheOctasectionThresholdOfEveryScenario) {
     EXPECT_EQ(fast.critical_scenario, plain.critical_scenario) << what;
     bo.refinement = Refinement::kOctasection;
     const BisectSummary fast_plain = bisect(*checker, pb.Q, bo);
-    EXPECT_EQ(fast.refinements, fast_plain.refinements) << what;  // the same falsifiers
-    EXPECT_LE(fast.refined.size(), fast_plain.refined.size()) << what;
+    EXPECT_EQ(fast_plain.mu_star, plain.mu_star) << what;
+    EXPECT_EQ(fast_plain.critical_scenario, plain.critical_scenario) << what;
     std::printf("%s: --all %lld scenario-steps (octasection %lld, %ld levels against %ld); main pass %lld "
                 "(octasection %lld, %ld levels against %ld)\n",
                 what.c_str(), secant.scenario_steps, plain.scenario_steps, secant.refinement_levels,
@@ -154,16 +156,21 @@ TEST(Bisect, SecantRefinementFindsTheOctasectionThresholdOfEveryScenario) {
 // A feasible set that is not an interval: a spec met by small swings (calm), by large ones
 // (swing: it only asks that the frequency leave a band) as long as they stay within bound, and
 // broken in between. On the linearised model max |f − 50| is proportional to μ, so for each
-// scenario the feasible set is [0, a] ∪ [b, c] with a = 0.3 c and b = 0.34 c. For a non-interval
-// set the two searches may stop at different boundary points (both are grid points feasible
-// below an infeasible one); here the gap lies between octasection's first probes (μ_max/8 and
-// μ_max/4, μ_max = 1, c ≈ 0.45–0.6) and below the secant's first fan around its estimate of c, so
-// both find c (the test checks they agree). μ* is then a break point, and the audit (50 points
-// in (0, μ*], one of them at 0.32 μ*) must find the gap and withhold the convex bound.
-TEST(Bisect, AuditReportsTheBreakOfANonIntervalFeasibleSet) {
-  const std::string dir = ::testing::TempDir();
-  const std::string spec_path = dir + "/non_interval.stl";
-  {
+// scenario the feasible set is [0, a] ∪ [b, c] with a = 0.3 c and b = 0.34 c (A/C, B/C), c ≈
+// 0.45–0.6 for μ_max = 1.
+//
+// What docs/method.md §6 promises there, and no more: every T(i) is a grid point found feasible
+// whose next grid point is infeasible, whichever search found it; which boundary point depends
+// on the search. Octasection's first probes (1/8, 2/8, … of μ_max) step over the gap and it stops
+// at c; the secant's estimate from the feasible end at 1/8 mostly follows `calm` and stops at a
+// (for 19 of the 20 scenarios; for one its fan lands above the gap and it stops at c). A
+// level that sees a feasible probe above an infeasible one reports the break; the audit (50
+// points in (0, μ*], one of them at 0.32 μ*, inside the gap below c) finds the break below
+// octasection's μ*, and finds none below the secant's, where (0, μ*] is indeed feasible.
+class NonIntervalFeasibleSet : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string spec_path = ::testing::TempDir() + "/non_interval.stl";
     std::FILE* f = std::fopen(spec_path.c_str(), "w");
     ASSERT_NE(f, nullptr);
     std::fputs("param A = 0.024\nparam B = 0.0272\nparam C = 0.08\n"
@@ -173,30 +180,70 @@ TEST(Bisect, AuditReportsTheBreakOfANonIntervalFeasibleSet) {
                "spec := (calm or swing) and bound\n",
                f);
     std::fclose(f);
+    ProblemOptions o;
+    o.case_name = "smib";
+    o.spec = spec_path;
+    o.horizon = 100;
+    o.scenarios = 20;
+    o.seed = 3;
+    pb = std::make_unique<Problem>(make_problem(o));
+    pb->check.euler.linear_only = true;  // max |f − 50| exactly proportional to μ
+    checker = pb->make_checker();
+    bo.mu_max = 1.0;
   }
-  ProblemOptions o;
-  o.case_name = "smib";
-  o.spec = spec_path;
-  o.horizon = 100;
-  o.scenarios = 20;
-  o.seed = 3;
-  Problem pb = make_problem(o);
-  pb.check.euler.linear_only = true;  // max |f − 50| exactly proportional to μ
-  const auto checker = pb.make_checker();
+  bool feasible(long scenario, double mu) const {
+    const sim::LaneJob job{scenario, mu};
+    CheckResult r;
+    checker->check(std::span<const sim::LaneJob>(&job, 1), std::span<CheckResult>(&r, 1));
+    return r.feasible;
+  }
+  std::unique_ptr<Problem> pb;
+  std::unique_ptr<Checker> checker;
   BisectOptions bo;
-  bo.mu_max = 1.0;
+};
+
+TEST_F(NonIntervalFeasibleSet, EachSearchStopsAtABoundaryPointOctasectionAtTheTopSecantBelowTheGap) {
   bo.naive = true;
   bo.audit_points = 0;
   bo.refinement = Refinement::kOctasection;
-  const BisectSummary plain = bisect(*checker, pb.Q, bo);
+  const BisectSummary plain = bisect(*checker, pb->Q, bo);
   bo.refinement = Refinement::kSecant;
-  const BisectSummary secant = bisect(*checker, pb.Q, bo);
+  const BisectSummary secant = bisect(*checker, pb->Q, bo);
   ASSERT_EQ(plain.status, BisectStatus::kOk);
-  for (std::size_t i = 0; i < plain.mu_i.size(); ++i) EXPECT_EQ(secant.mu_i[i], plain.mu_i[i]) << "scenario " << i;
-  bo.naive = false;
-  bo.audit_points = 50;
-  const BisectSummary s = bisect(*checker, pb.Q, bo);
-  EXPECT_EQ(s.mu_star, plain.mu_star);
+  ASSERT_EQ(secant.status, BisectStatus::kOk);
+  const double h = plain.grid_step;
+  int below_gap = 0;
+  for (long i = 0; i < pb->Q; ++i) {
+    const double tp = plain.mu_i[static_cast<std::size_t>(i)];
+    const double ts = secant.mu_i[static_cast<std::size_t>(i)];
+    // Both are boundary points of the grid (checked again, independently of either search).
+    EXPECT_TRUE(feasible(i, tp)) << i;
+    EXPECT_FALSE(feasible(i, tp + h)) << i;
+    EXPECT_TRUE(feasible(i, ts)) << i;
+    EXPECT_FALSE(feasible(i, ts + h)) << i;
+    // Octasection's is c (0.32 c lies in the gap); the secant's is c or a = 0.3 c (within two
+    // grid steps: a and c are rounded down to the grid independently).
+    EXPECT_FALSE(feasible(i, 0.32 * tp)) << i;
+    const bool at_a = std::abs(ts - 0.3 * tp) <= 2 * h;
+    EXPECT_TRUE(ts == tp || at_a) << i << ": " << ts << " against " << tp;
+    below_gap += at_a ? 1 : 0;
+  }
+  EXPECT_GT(below_gap, 0);  // the searches do differ here: 19 of the 20 when this was written
+  std::printf("secant below the gap on %d of %ld scenarios\n", below_gap, pb->Q);
+  // Breaks the secant's levels saw are true breaks, and octasection saw none here.
+  EXPECT_TRUE(plain.breaks.empty());
+  EXPECT_FALSE(secant.breaks.empty());
+  for (const RefinementBreak& b : secant.breaks) {
+    EXPECT_LT(b.infeasible_mu, b.feasible_mu);
+    EXPECT_FALSE(feasible(b.scenario, b.infeasible_mu)) << b.scenario;
+    EXPECT_TRUE(feasible(b.scenario, b.feasible_mu)) << b.scenario;
+  }
+}
+
+TEST_F(NonIntervalFeasibleSet, AuditReportsTheBreakBelowOctasectionsMuStarAndNoneBelowTheSecants) {
+  bo.refinement = Refinement::kOctasection;
+  const BisectSummary s = bisect(*checker, pb->Q, bo);
+  ASSERT_EQ(s.status, BisectStatus::kOk);
   ASSERT_TRUE(s.audit.ran);
   EXPECT_FALSE(s.audit.passed);
   EXPECT_FALSE(s.audit.infeasible_mu.empty());
@@ -205,6 +252,19 @@ TEST(Bisect, AuditReportsTheBreakOfANonIntervalFeasibleSet) {
     EXPECT_LT(mu, s.mu_star);
   }
   EXPECT_FALSE(s.eps_convex.has_value());
+
+  bo.refinement = Refinement::kSecant;
+  const BisectSummary t = bisect(*checker, pb->Q, bo);
+  ASSERT_EQ(t.status, BisectStatus::kOk);
+  EXPECT_LT(t.mu_star, s.mu_star);
+  ASSERT_TRUE(t.audit.ran);
+  EXPECT_TRUE(t.audit.passed);
+  for (int j = 1; j <= 200; ++j)  // (0, μ*] is feasible for the critical scenario, on a finer grid
+    EXPECT_TRUE(feasible(t.critical_scenario, t.mu_star * j / 200.0)) << j;
+  // The convex bound is withheld exactly when the refinement saw a break.
+  EXPECT_EQ(t.eps_convex.has_value(), t.breaks.empty());
+  std::printf("octasection μ* %.6g (audit: %zu infeasible); secant μ* %.6g, %zu break(s) seen\n",
+              s.mu_star, s.audit.infeasible_mu.size(), t.mu_star, t.breaks.size());
 }
 
 TEST(Bisect, ResultIndependentOfThreadsAndBatchSize) {

@@ -7,7 +7,10 @@
 // K the smallest multiple of 3 with h ≤ tol (at most 48: μ_max/tol ≤ 2^48, checked by
 // validate_options): a grid point found feasible whose next grid point was found infeasible, so
 // μ_i* ∈ [T(i), T(i) + h] when the feasible set is an interval [0, μ_i*] (docs/method.md §6). Under
-// that assumption T(i) is the one boundary point of the grid, whatever search found it.
+// that assumption T(i) is the one boundary point of the grid, whatever search found it. When the
+// set is not an interval, which boundary point T(i) is depends on the search (and, with the
+// secant, on the round's bound μ̂); a refinement level that finds a grid point feasible above
+// one infeasible reports that break (BisectSummary::breaks) and the convex bound is withheld.
 //
 // Refinement (Refinement::kSecant, the default). A scenario that falsified the bound μ̂ is refined
 // from the bracket [0, μ̂] of the grid (0 is feasible: the undisturbed system was checked, μ̂ is
@@ -87,6 +90,15 @@ struct AuditResult {
   std::vector<double> infeasible_mu;  ///< grid points in (0, μ*] found infeasible (a break)
 };
 
+/// A break seen by the refinement: one level of scenario `scenario` found the grid point
+/// `infeasible_mu` infeasible and the larger grid point `feasible_mu` feasible, so that scenario's
+/// feasible set is not an interval (its threshold then depends on the search, docs/method.md §6).
+struct RefinementBreak {
+  long scenario = -1;
+  double infeasible_mu = 0.0;
+  double feasible_mu = 0.0;
+};
+
 struct ValidationResult {
   bool ran = false;
   long scenarios = 0;
@@ -106,7 +118,9 @@ struct BisectSummary {
   long critical_scenario = -1;   ///< argmin T(i) (0-based; ties: smallest index)
   int support_size = 0;          ///< s*: 1 (or r + 1 with discarding), 0 when not binding
   double eps_nonconvex = 1.0;    ///< ε(s*; Q, β) of the paper's theorem
-  std::optional<double> eps_convex;  ///< 1 − β^(1/Q) (or the discarding bound); only when the audit ran and passed
+  /// 1 − β^(1/Q) (or the discarding bound); only when the audit ran and passed and the refinement
+  /// saw no break
+  std::optional<double> eps_convex;
   CheckResult critical_at_mu_star;   ///< verdict of the critical scenario at μ* (binding point)
   CheckResult at_zero;               ///< verdict of the undisturbed system (μ = 0)
   std::vector<double> mu_i;          ///< T(i) for every scenario (naive mode only; μ_max if ≥ μ_max)
@@ -115,6 +129,9 @@ struct BisectSummary {
   std::vector<std::pair<long, double>> refined;
   std::vector<CurvePoint> curve;
   AuditResult audit;
+  /// Breaks the refinement saw (at most one per scenario, the first): any of them withholds
+  /// eps_convex, which assumes every feasible set is an interval.
+  std::vector<RefinementBreak> breaks;
   ValidationResult validation;
   long refinements = 0;            ///< scenarios refined
   long refinement_levels = 0;      ///< refinement levels run (checks of a round's probes)
