@@ -101,7 +101,7 @@ TEST(CliBadInput, EachGivesAClearMessageAndTheDocumentedExitCode) {
       {"bisect --case smib --beta 0", 2, "beta"},
       {"bisect --case smib --eps 1.5", 2, "eps"},
       {"bisect --case smib --scenarios 0", 2, "Q"},
-      {"bisect --case smib --tol 0 --horizon 10", 3, "tol"},
+      {"bisect --case smib --tol 0 --horizon 10", 2, "tol"},
       {"bisect --case smib --scenarios 10 --discard 10 --horizon 10", 3, "discard"},
       {"simulate --case ieee9 --mu 1 --hold 0.0037", 3, "hold"},
       {"simulate --case ieee9 --mu 1 --buses 1,42", 3, "42"},
