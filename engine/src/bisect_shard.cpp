@@ -84,6 +84,14 @@ void BisectShardResult::validate() const {
     if (k > 0 && !(smallest[k - 1] < smallest[k]))
       throw InputError(what + "thresholds are not sorted by (threshold, scenario)");
   }
+  for (const RefinementBreak& b : breaks) {
+    if (b.scenario < 0 || b.scenario >= Q || b.scenario % shard.count != shard.index)
+      throw InputError(what + "break of scenario " + std::to_string(b.scenario) + ", which does not belong to this shard");
+    if (!(b.infeasible_mu >= 0.0) || !(b.feasible_mu > b.infeasible_mu) || !(b.feasible_mu <= mu_max))
+      throw InputError(what + "break of scenario " + std::to_string(b.scenario) +
+                       " is not an infeasible grid point below a feasible one in [0, mu_max]");
+  }
+  if (refinements < 0 || refinement_levels < 0) throw InputError(what + "refinement counts must be ≥ 0");
 }
 
 BisectShardResult bisect_shard(const Problem& problem, const BisectOptions& options, const Shard& shard,
@@ -129,7 +137,10 @@ BisectShardResult bisect_shard(const Problem& problem, const BisectOptions& opti
     if (t < options.mu_max) r.smallest.emplace_back(t, subset.id(i));
   std::sort(r.smallest.begin(), r.smallest.end());
   if (static_cast<int>(r.smallest.size()) > keep) r.smallest.resize(static_cast<std::size_t>(keep));
+  r.breaks = s.breaks;
+  for (RefinementBreak& b : r.breaks) b.scenario = subset.id(b.scenario);
   r.refinements = s.refinements;
+  r.refinement_levels = s.refinement_levels;
   r.shared_bound_rounds = s.shared_bound_rounds;
   r.simulations = s.simulations;
   r.scenario_steps = s.scenario_steps;
@@ -177,11 +188,14 @@ BisectSummary merge_bisect_shards(const Problem& problem, const BisectOptions& o
   const int keep = std::max(options.discard, options.curve) + 1;
   // The union of the shards' kept thresholds holds the `keep` smallest of all Q.
   std::set<long> ids;
-  long refinements = 0;
+  long refinements = 0, levels = 0;
   long long simulations = 0, steps = 0;
+  std::vector<RefinementBreak> breaks;
   for (const BisectShardResult& s : shards) {
     for (const auto& [t, i] : s.smallest) ids.insert(i);
+    breaks.insert(breaks.end(), s.breaks.begin(), s.breaks.end());
     refinements += s.refinements;
+    levels += s.refinement_levels;
     simulations += s.simulations;
     steps += s.scenario_steps;
   }
@@ -204,10 +218,21 @@ BisectSummary merge_bisect_shards(const Problem& problem, const BisectOptions& o
   s.critical_scenario = global(s.critical_scenario);
   for (CurvePoint& p : s.curve) p.scenario = global(p.scenario);
   for (auto& [i, t] : s.refined) i = global(i);
+  // Breaks: the shards' (in shard order) then the merge's own re-search, the first per scenario.
+  for (RefinementBreak b : s.breaks) {
+    b.scenario = global(b.scenario);
+    breaks.push_back(b);
+  }
+  {
+    std::set<long> seen;
+    s.breaks.clear();
+    for (const RefinementBreak& b : breaks)
+      if (seen.insert(b.scenario).second) s.breaks.push_back(b);
+  }
   // Risk for the whole Q, with the same formulas as bisect (docs/method.md §7).
   s.eps_nonconvex = eps_nonconvex(s.support_size, Q, options.beta);
   s.eps_convex.reset();
-  if (s.audit.ran && s.audit.passed)
+  if (s.audit.ran && s.audit.passed && s.breaks.empty())
     s.eps_convex = options.discard == 0 ? eps_convex(Q, options.beta) : eps_discard(options.discard, Q, options.beta);
   for (CurvePoint& p : s.curve) {
     p.eps_nonconvex = eps_nonconvex(std::min<long>(p.discarded + 1, Q), Q, options.beta);
@@ -215,6 +240,7 @@ BisectSummary merge_bisect_shards(const Problem& problem, const BisectOptions& o
   }
   s.full_pass_steps = static_cast<long long>(Q) * problem.check.euler.steps;
   s.refinements += refinements;
+  s.refinement_levels += levels;
   s.simulations += simulations;
   s.scenario_steps += steps;
   return s;

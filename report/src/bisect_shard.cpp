@@ -41,7 +41,12 @@ Json bisect_shard_json(const BisectShardFile& f) {
   Json smallest = Json::array();
   for (const auto& [t, i] : r.smallest) smallest.push_back({{"scenario", i}, {"threshold", t}});
   j["smallest"] = smallest;
+  Json breaks = Json::array();
+  for (const engine::RefinementBreak& b : r.breaks)
+    breaks.push_back({{"scenario", b.scenario}, {"infeasible_mu", b.infeasible_mu}, {"feasible_mu", b.feasible_mu}});
+  j["breaks"] = breaks;
   j["refinements"] = r.refinements;
+  j["refinement_levels"] = r.refinement_levels;
   j["shared_bound_rounds"] = r.shared_bound_rounds;
   j["simulations"] = r.simulations;
   j["scenario_steps"] = r.scenario_steps;
@@ -114,7 +119,11 @@ BisectShardFile read_bisect_shard(const std::string& path) {
   r.status = status_from(field<std::string>(j, "status", path), path);
   for (const Json& e : field<Json>(j, "smallest", path))
     r.smallest.emplace_back(field<double>(e, "threshold", path), field<long>(e, "scenario", path));
+  for (const Json& e : field<Json>(j, "breaks", path))
+    r.breaks.push_back({field<long>(e, "scenario", path), field<double>(e, "infeasible_mu", path),
+                        field<double>(e, "feasible_mu", path)});
   r.refinements = field<long>(j, "refinements", path);
+  r.refinement_levels = field<long>(j, "refinement_levels", path);
   // (Absent from the shard files of nadir before the shared bound: no shared bound was read.)
   r.shared_bound_rounds = j.contains("shared_bound_rounds") ? field<long>(j, "shared_bound_rounds", path) : 0;
   r.simulations = field<long long>(j, "simulations", path);
@@ -229,6 +238,9 @@ std::string bisect_shard_text(const BisectShardFile& f, const std::string& path)
   if (!r.smallest.empty())
     out << "smallest threshold of this shard: μ = " << r.smallest.front().first << " p.u. (scenario "
         << r.smallest.front().second << "); " << r.smallest.size() << " kept for the merge\n";
+  if (!r.breaks.empty())
+    out << r.breaks.size() << " scenario(s) with a break in the feasible set seen by the refinement "
+        << "(the merge withholds the convex bound)\n";
   out << r.simulations << " simulations, " << r.scenario_steps << " scenario-steps";
   if (r.shared_bound_rounds > 0)
     out << "; " << r.shared_bound_rounds << " rounds checked at the shared bound (another shard's, lower)";

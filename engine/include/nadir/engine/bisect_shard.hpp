@@ -68,13 +68,18 @@ struct BisectShardResult {
   /// The shard's `keep` smallest (T, scenario) in lexicographic order, scenario numbers of the
   /// whole bisection; fewer when fewer of its scenarios bind below μ_max.
   std::vector<std::pair<double, long>> smallest;
+  /// Breaks the shard's refinement saw (BisectSummary::breaks), scenario numbers of the whole
+  /// bisection: the merge withholds the convex bound when any shard saw one.
+  std::vector<RefinementBreak> breaks;
   long refinements = 0;
+  long refinement_levels = 0;
   long shared_bound_rounds = 0;  ///< rounds checked at another shard's (lower) shared bound
   long long simulations = 0;
   long long scenario_steps = 0;
   double wall_seconds = 0.0;
   /// InputError unless the fields are consistent (shard valid, checked = the shard's count of Q,
-  /// smallest sorted, distinct, in the shard, below μ_max, at most `keep`).
+  /// smallest sorted, distinct, in the shard, below μ_max, at most `keep`; breaks in the shard,
+  /// each an infeasible grid point below a feasible one).
   void validate() const;
 };
 
@@ -102,6 +107,8 @@ void check_shards(const std::vector<BisectShardResult>& shards, const std::vecto
 /// The whole answer from the shards: the result of `bisect(problem, options)` on all Q scenarios,
 /// equal in every number except the cost counters (sums over the shards and the merge's own
 /// checks) and the wall time (see above). Runs the audit and the validation of the options.
+/// Its breaks are the union of the shards' and the merge's own (the first per scenario); any of
+/// them withholds the convex bound, as in an unsharded run.
 BisectSummary merge_bisect_shards(const Problem& problem, const BisectOptions& options,
                                   const std::vector<BisectShardResult>& shards,
                                   const std::atomic<bool>* stop = nullptr);

@@ -6,8 +6,9 @@
 // "command": [the bisect arguments without --shard, --json, --plot, --quiet, --threads],
 // "cwd": the working folder they were given in, "shard": {"index", "count"}, "Q", "checked",
 // "mu_max", "grid_step", "keep", "status", "smallest": [{"scenario", "threshold"}, …] (the shard's
-// keep smallest, lexicographic), "refinements", "shared_bound_rounds", "simulations",
-// "scenario_steps", "wall_seconds"}.
+// keep smallest, lexicographic), "breaks": [{"scenario", "infeasible_mu", "feasible_mu"}, …] (the
+// refinement's, BisectSummary::breaks), "refinements", "refinement_levels", "shared_bound_rounds",
+// "simulations", "scenario_steps", "wall_seconds"}.
 // Thresholds are written as JSON numbers in their shortest round-trip form: read back, they are
 // the same doubles.
 #include <optional>
