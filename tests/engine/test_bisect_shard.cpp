@@ -248,6 +248,40 @@ TEST(BisectShard, ShardsSmallerThanKeepGiveTheAnswerAndOfferNoBound) {
   expect_same_answer(sharded(pb, bo, 4), whole, "Q < N·keep");
 }
 
+TEST(BisectShard, ABreakAnyShardSawWithholdsTheMergesConvexBound) {
+  const Problem pb = make("smib", 30.0, 60);
+  BisectOptions bo;
+  std::vector<BisectShardResult> s;
+  for (long i = 0; i < 3; ++i) s.push_back(bisect_shard(pb, bo, Shard{i, 3}));
+  const std::vector<std::string> names = {"a.json", "b.json", "c.json"};
+  const BisectSummary clean = merge_bisect_shards(pb, bo, s);
+  ASSERT_EQ(clean.status, BisectStatus::kOk);
+  ASSERT_TRUE(clean.eps_convex.has_value());  // smib's feasible sets are intervals: the bound is given
+  EXPECT_TRUE(clean.breaks.empty());
+  long levels = 0;
+  for (const auto& r : s) levels += r.refinement_levels;
+  EXPECT_GE(clean.refinement_levels, levels);  // the shards' levels plus the merge's own
+
+  // A break recorded by shard 1 (scenario 4 ≡ 1 mod 3) reaches the merge and withholds the bound.
+  s[1].breaks.push_back({4, 0.5, 0.75});
+  EXPECT_NO_THROW(s[1].validate());
+  check_shards(s, names, bo, pb.Q);
+  const BisectSummary broken = merge_bisect_shards(pb, bo, s);
+  EXPECT_EQ(broken.mu_star, clean.mu_star);
+  EXPECT_FALSE(broken.eps_convex.has_value());
+  ASSERT_EQ(broken.breaks.size(), 1u);
+  EXPECT_EQ(broken.breaks[0].scenario, 4);
+  EXPECT_EQ(broken.breaks[0].infeasible_mu, 0.5);
+  EXPECT_EQ(broken.breaks[0].feasible_mu, 0.75);
+
+  // A break of a scenario outside the shard, or a feasible point below the infeasible one, is refused.
+  BisectShardResult bad = s[1];
+  bad.breaks = {{3, 0.5, 0.75}};
+  EXPECT_THROW(bad.validate(), InputError);
+  bad.breaks = {{4, 0.75, 0.5}};
+  EXPECT_THROW(bad.validate(), InputError);
+}
+
 TEST(BisectShard, RefusesAllAndMoreShardsThanScenarios) {
   const Problem pb = make("smib", 30.0, 5);
   BisectOptions bo;

@@ -1,6 +1,8 @@
 // The report library: what the text and JSON say is what the engine's Summary holds, and the JSON
 // keeps the shapes documented in the README (non-finite numbers as strings, sorted keys for risk).
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <string>
 
@@ -11,12 +13,45 @@
 #include "nadir/engine/problem.hpp"
 #include "nadir/engine/risk.hpp"
 #include "nadir/report/bisect.hpp"
+#include "nadir/report/bisect_shard.hpp"
 #include "nadir/report/common.hpp"
 #include "nadir/report/risk.hpp"
 
 namespace {
 
 using namespace nadir;
+
+TEST(BisectShardFile, BreaksAndCountsSurviveTheRoundTrip) {
+  report::BisectShardFile f;
+  f.version = "test";
+  f.config_hash = "0123456789abcdef";
+  f.command = {"--case", "smib"};
+  f.cwd = "/";
+  engine::BisectShardResult& r = f.result;
+  r.shard = engine::Shard{1, 3};
+  r.Q = 10;
+  r.checked = 3;  // 1, 4, 7
+  r.mu_max = 100.0;
+  r.grid_step = 100.0 / 134217728.0;
+  r.keep = 2;
+  r.smallest = {{0.1 + 0.2, 4}, {1.0 / 3.0, 7}};
+  r.breaks = {{7, 0.25, 1.0 / 3.0 + 0.125}};
+  r.refinements = 2;
+  r.refinement_levels = 5;
+  r.simulations = 40;
+  r.scenario_steps = 1234;
+  const auto path = std::filesystem::temp_directory_path() / "nadir_report_test_shard.json";
+  std::ofstream(path) << report::json_text(report::bisect_shard_json(f));
+  const report::BisectShardFile g = report::read_bisect_shard(path.string());
+  std::filesystem::remove(path);
+  EXPECT_EQ(g.result.smallest, r.smallest);  // shortest round-trip numbers: the same doubles
+  ASSERT_EQ(g.result.breaks.size(), 1u);
+  EXPECT_EQ(g.result.breaks[0].scenario, 7);
+  EXPECT_EQ(g.result.breaks[0].infeasible_mu, 0.25);
+  EXPECT_EQ(g.result.breaks[0].feasible_mu, 1.0 / 3.0 + 0.125);
+  EXPECT_EQ(g.result.refinement_levels, 5);
+  EXPECT_EQ(g.result.refinements, 2);
+}
 
 TEST(ReportJsonNumbers, NonFiniteValuesBecomeStringsFiniteOnesStayNumbers) {
   const double inf = std::numeric_limits<double>::infinity();
