@@ -15,6 +15,8 @@
 #include "nadir/engine/bisect.hpp"
 #include "nadir/engine/bisect_shard.hpp"
 #include "nadir/engine/error.hpp"
+#include "nadir/engine/disturbance.hpp"
+#include "nadir/engine/per_bus.hpp"
 #include "nadir/engine/problem.hpp"
 #include "nadir/engine/worst.hpp"
 #include "nadir/report/bisect.hpp"
@@ -43,6 +45,8 @@ struct BisectFlags {
   std::string shard;                 // --shard I/N ("" = Slurm job array or whole)
   std::vector<std::string> merge;    // --merge SHARD FILES
   std::string shared_bound;          // --shared-bound FILE (shards only)
+  std::string profile;
+  bool per_bus = false;
 };
 
 // The arguments that rebuild this bisection's problem in the merge: the command line without the
@@ -129,14 +133,51 @@ engine::BisectSummary merge_shards(const BisectFlags& f, const engine::Problem& 
   return engine::merge_bisect_shards(pb, bo, shards, stop.flag());
 }
 
+// `--per-bus`: the planner's table, the largest sustained loss of infeed bus by bus.
+int run_per_bus(const BisectFlags& f, const engine::ProblemOptions& o) {
+  engine::PerBusSummary t;
+  {
+    const StopOnSignal stop;
+    t = engine::per_bus(o, o.buses, f.bisect, stop.flag());
+  }
+  if (t.first) print_warnings(t.first->warnings);
+  if (!f.quiet && f.json != "-") std::cout << report::per_bus_text(t);
+  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(report::per_bus_json(t)));
+  return t.interrupted ? kExitInterrupted : kExitOk;
+}
+
 int run_bisect(BisectFlags& f, CLI::App* cmd) {
   engine::ProblemOptions o = resolve(f.problem, cmd);
   const auto threads = limit_threads(f.problem.threads);
   auto& bo = f.bisect;
+  if (f.per_bus) {
+    if (!f.profile.empty() && f.profile != "step")
+      throw CLI::ValidationError("--per-bus", "asks the step question bus by bus; drop --profile " + f.profile);
+    if (o.scenario_kind == engine::ScenarioKind::kFile)
+      throw CLI::ValidationError("--per-bus", "uses the step profile; drop --scenarios-file");
+    if (!f.shard.empty() || !f.merge.empty() || !f.shared_bound.empty())
+      throw CLI::ValidationError("--per-bus", "runs one small bisection per bus, which is not sharded: drop "
+                                              "--shard/--merge/--shared-bound");
+    if (!f.plot.empty() || !f.report.empty() || f.with_worst || !f.write_scenarios.empty())
+      throw CLI::ValidationError("--per-bus", "writes the per-bus table only (text and --json): drop --plot, "
+                                              "--report, --with-worst and --write-scenarios, or run one bus with "
+                                              "--profile step --buses K");
+    return run_per_bus(f, o);
+  }
+  if (!f.profile.empty()) {
+    if (o.scenario_kind == engine::ScenarioKind::kFile)
+      throw CLI::ValidationError("--profile", "give either --profile or --scenarios-file, not both");
+    o.scenario_kind = engine::ScenarioKind::kProfile;
+    o.profile = f.profile;
+  }
   apply_bisect_flags(o, bo, f.risk);
   bo.naive = f.all;
   const engine::Problem pb = engine::make_problem(o);
   print_warnings(pb.warnings);
+  if (engine::is_deterministic(pb) && (bo.validate > 0 || bo.curve >= 0 || bo.discard > 0 || f.risk != 0.0))
+    throw CLI::ValidationError("--profile " + o.profile,
+                               "a deterministic profile has no distribution: --validate, --curve, "
+                               "--discard and --risk need random scenarios or --profile scenario2");
   bo.validate_options(pb.Q);
   // The exact scenarios of this run, for another tool or a later --scenarios-file replay.
   if (!f.write_scenarios.empty()) sim::write_scenarios(f.write_scenarios, *pb.scenarios, 0, pb.Q);
@@ -202,6 +243,13 @@ Runner add_bisect_command(CLI::App& parent) {
                   "reproduce (docs/report.md)");
   cmd->add_flag("--with-worst", f->with_worst,
                 "Also bracket the robust μ: certified lower bounds and a falsifier witness (nadir worst)");
+  cmd->add_option("--profile", f->profile,
+                  "A deterministic disturbance instead of random scenarios: step (the largest loss "
+                  "of infeed), scenario1, a profile FILE.csv (no risk statement), or the random "
+                  "staged family scenario2 (with --scenarios Q; carries the risk bound)");
+  cmd->add_flag("--per-bus", f->per_bus,
+                "The largest sustained loss (step) at each bus of --buses (default: every bus), one "
+                "bisection per bus: bus, MW, binding requirement, time");
   cmd->add_option("--write-scenarios", f->write_scenarios,
                   "Write the Q scenarios used (.npy float64 (Q,N,m+n), otherwise CSV)");
   cmd->add_option("--shard", f->shard,

@@ -30,6 +30,7 @@ int run_simulate(SimulateFlags& f, CLI::App* cmd) {
   if (!f.profile.empty()) {
     o.scenario_kind = engine::ScenarioKind::kProfile;
     o.profile = f.profile;
+    o.scenarios = f.scenario + 1;  // member i of the scenario2 family
   } else if (o.scenario_kind == engine::ScenarioKind::kRandom) {
     o.scenarios = f.scenario + 1;  // scenario i of the counter-based generator
   }

@@ -23,14 +23,16 @@ void add_problem_flags(CLI::App* cmd, ProblemFlags& f, bool random_scenarios) {
   cmd->add_option("--horizon", o.horizon, "Simulated horizon in s (default: the spec's horizon)");
   std::string presets;
   for (const auto& name : stl::preset_names()) presets += (presets.empty() ? "" : ", ") + name;
-  cmd->add_option("--spec", o.spec, "Spec: a preset (" + presets + "; nadir stl --list) or a spec file")
-      ->capture_default_str();
+  cmd->add_option("--spec", o.spec,
+                  "Spec: a preset (" + presets + "; nadir stl --list) or a spec file (default: the "
+                  "preset written for the case's nominal frequency, uk for 50 Hz)");
   cmd->add_option("--zbar", f.zbar, "Line-angle limit z̄ in rad (default π/2, the spec's zbar)");
   cmd->add_option("--eps", o.eps, "Robustness margin ε: feasible means ρ ≥ ε")->capture_default_str();
   cmd->add_flag("--allow-unstable", o.allow_unstable, "Simulate although forward Euler is unstable at Δt");
-  cmd->add_option("--integrator", f.integrator, "euler (the paper's model) or cvode (continuous reference)")
-      ->check(CLI::IsMember({"euler", "cvode"}))
-      ->capture_default_str();
+  cmd->add_option("--integrator", f.integrator,
+                  "euler (the paper's model) or cvode (continuous reference); default: the "
+                  "case's recommended integrator (euler for smib and ieee9)")
+      ->check(CLI::IsMember({"euler", "cvode"}));
   cmd->add_option("--rtol", o.rtol, "CVODE relative tolerance")->capture_default_str();
   cmd->add_option("--atol", o.atol, "CVODE absolute tolerance")->capture_default_str();
   cmd->add_option("--batch", o.batch_size, "Euler scenarios per block (lanes)")->capture_default_str();
@@ -66,7 +68,8 @@ engine::ProblemOptions resolve(ProblemFlags& f, const CLI::App* cmd) {
       throw CLI::ValidationError("--set", "'" + s + "' is not NAME=VALUE (e.g. --set f_s=50)");
     o.settings.emplace_back(s.substr(0, eq), parse_number(s.substr(eq + 1), "--set " + s.substr(0, eq)));
   }
-  o.integrator = engine::integrator_from_string(f.integrator);
+  o.integrator = f.integrator.empty() ? engine::recommended_integrator(o)
+                                       : engine::integrator_from_string(f.integrator);
   if (f.zbar != 0.0) o.zbar = f.zbar;
   o.buses.clear();
   if (!f.buses.empty()) {
@@ -82,6 +85,7 @@ engine::ProblemOptions resolve(ProblemFlags& f, const CLI::App* cmd) {
   }
   if (cmd && cmd->get_option_no_throw("--scenarios-file") && !o.scenarios_file.empty())
     o.scenario_kind = engine::ScenarioKind::kFile;
+  if (o.spec.empty()) o.spec = engine::default_spec_name(o);  // by the case's nominal frequency
   return o;
 }
 

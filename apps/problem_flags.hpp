@@ -17,7 +17,7 @@ namespace nadir::app {
 struct ProblemFlags {
   engine::ProblemOptions options;
   std::vector<std::string> sets;      ///< NAME=VALUE
-  std::string integrator = "euler";
+  std::string integrator;  // empty: the case's recommended integrator
   std::string buses;                  ///< "1,3,7,9"
   double zbar = 0.0;                  ///< 0 = the spec's default
   int threads = 0;                    ///< 0 = all cores

@@ -603,7 +603,12 @@ BisectSummary bisect(const Problem& problem, const BisectOptions& options, const
     vsrc = make_validation_scenarios(problem, options.validate);
     vchecker = std::make_unique<Checker>(problem.build.model, *problem.program, *vsrc, problem.check);
   }
-  return bisect(*checker, problem.Q, options, vchecker.get(), stop, progress);
+  BisectSummary s = bisect(*checker, problem.Q, options, vchecker.get(), stop, progress);
+  if (s.status == BisectStatus::kOk && s.critical_scenario >= 0) {
+    s.disturbance = disturbance_size(problem, s.critical_scenario, s.mu_star);
+    s.metrics = simulate_metrics(*checker, sim::LaneJob{s.critical_scenario, s.mu_star});
+  }
+  return s;
 }
 
 CriticalResponse critical_response(const Problem& problem, const BisectSummary& s, const BisectOptions& options) {

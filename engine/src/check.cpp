@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "nadir/engine/error.hpp"
+#include "nadir/engine/metrics.hpp"
 
 namespace nadir::engine {
 
@@ -134,7 +135,10 @@ class CvodeLane {
   void reset() {
     mon_.reset(1);
     have_prev_ = false;
+    pushed_ = 0;
   }
+  /// Also stream every pushed sample into `acc` (null: none).
+  void set_metrics(MetricsAccumulator* acc) { metrics_ = acc; }
 
   // Called with x_k; returns the signals of sample k−1 pushed (or nothing at k = 0).
   void on_state(long k, std::span<const double> x, double dt, bool last,
@@ -145,7 +149,7 @@ class CvodeLane {
     double zmax = 0.0;
     for (int l = 0; l < model_.lines; ++l) zmax = std::max(zmax, std::fabs(z_[l]));
     const int m = model_.m;
-    for (int g = 0; g < m; ++g) f_cur_[g] = 50.0 + y_[g] * kInvTwoPi;
+    for (int g = 0; g < m; ++g) f_cur_[g] = model_.f_nominal + y_[g] * kInvTwoPi;
     if (have_prev_) {
       for (int g = 0; g < m; ++g) {
         last_rocof_[g] = (f_cur_[g] - f_prev_[g]) / dt;
@@ -173,6 +177,8 @@ class CvodeLane {
  private:
   void push(Trajectory* traj) {
     mon_.push(sig_.data(), 1, 1);
+    if (metrics_) metrics_->push(pushed_, sig_.data(), sig_.data() + model_.m);
+    ++pushed_;
     if (traj) {
       const int m = model_.m;
       traj->f.insert(traj->f.end(), sig_.begin(), sig_.begin() + m);
@@ -188,6 +194,8 @@ class CvodeLane {
   Eigen::VectorXd z_, y_;
   double zmax_prev_ = 0.0;
   bool have_prev_ = false;
+  MetricsAccumulator* metrics_ = nullptr;
+  long pushed_ = 0;
 };
 
 struct CvodeWorker {
@@ -269,6 +277,24 @@ class RecordingObserver final : public sim::StepObserver {
   double eps_;
   Trajectory* traj_;
   CheckResult& result_;
+};
+
+// Streams lane 0's samples of a one-lane block into a metrics accumulator (no monitor).
+class MetricsObserver final : public sim::StepObserver {
+ public:
+  explicit MetricsObserver(MetricsAccumulator& acc, int m) : acc_(acc), m_(m) {}
+  void begin_block(long, std::span<const sim::LaneJob>) override {}
+  void on_sample(const sim::SampleBlock& b) override {
+    acc_.push(b.k, b.signals, b.signals + m_ * b.stride, b.stride);
+  }
+  bool lane_decided(int) const override { return false; }
+  void end_lane(int, long, sim::LaneEnd, long) override {}
+  void move_lane(int, int) override {}
+  void finish(int) override {}
+
+ private:
+  MetricsAccumulator& acc_;
+  int m_;
 };
 
 }  // namespace
@@ -357,6 +383,27 @@ TrajectoryResult simulate_trajectory(const Checker& checker, const sim::LaneJob&
 
 TrajectoryResult simulate_to_end(const Checker& checker, const sim::LaneJob& job) {
   return run_to_end(checker, job, false);
+}
+
+Metrics simulate_metrics(const Checker& checker, const sim::LaneJob& job) {
+  const auto& md = checker.model();
+  MetricsAccumulator acc(md, checker.options().euler.dt);
+  acc.set_rocof_window(kRocofWindowSeconds);
+  if (checker.options().integrator == Integrator::kCvode) {
+    CvodeWorker wk;
+    wk.integrator = std::make_unique<sim::CvodeIntegrator>(md, checker.options().cvode);
+    wk.lane = std::make_unique<CvodeLane>(md, checker.program());
+    wk.lane->set_metrics(&acc);
+    (void)run_cvode(wk, checker, job, false, nullptr);
+    return acc.metrics();
+  }
+  sim::EulerOptions eo = checker.options().euler;
+  eo.batch_size = 1;
+  sim::EulerSimulator sim1(md, eo);
+  auto ws = sim1.make_workspace();
+  MetricsObserver obs(acc, md.m);
+  sim1.run_block(*ws, checker.source(), 0, std::span<const sim::LaneJob>(&job, 1), obs);
+  return acc.metrics();
 }
 
 }  // namespace nadir::engine

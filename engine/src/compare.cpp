@@ -267,9 +267,13 @@ void euler_rows(const Study& st, CompareSummary& out) {
     row.dt = dt;
     const auto t0 = Clock::now();
     Built b = build(st.base, dt, hold, Integrator::kEuler, 0, 0, st.held, false);
-    for (const auto& w : b.pb->warnings)
+    for (const auto& w : b.pb->warnings) {
+      // --hold-follows-dt changes the disturbance process with Δt on purpose (the study's second
+      // column measures exactly that): make_problem's warning about it would only repeat per row.
+      if (!st.fixed && w.rfind("--dt ", 0) == 0) continue;
       if (std::find(out.problem_warnings.begin(), out.problem_warnings.end(), w) == out.problem_warnings.end())
         out.problem_warnings.push_back(w);
+    }
     out.Q = b.pb->Q;
     row.steps = b.pb->steps;
     row.hold_steps = b.pb->hold_steps;

@@ -215,7 +215,9 @@ class Falsifier {
     int best_g = 0;
     const int inst = std::max(1, md_.m);
     for (int g = 0; g < inst; ++g) {
-      auto f_at = [&](long k) { return md_.m > 0 ? 50.0 + md_.C_y.row(g).dot(xs(t, k)) / two_pi : 50.0; };
+      auto f_at = [&](long k) {
+        return md_.m > 0 ? md_.f_nominal + md_.C_y.row(g).dot(xs(t, k)) / two_pi : md_.f_nominal;
+      };
       const Tagged r = dag_.run([&](int node, long lo, long hi, Tagged* out) {
         const auto& vp = view_.preds[static_cast<std::size_t>(view_.nodes[static_cast<std::size_t>(node)].pred)];
         const detail::PredForm pf = detail::pred_form(vp, view_.signal_names);

@@ -1,11 +1,14 @@
 #include "nadir/engine/problem.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "nadir/engine/error.hpp"
 #include "nadir/sim/case_io.hpp"
+#include "nadir/sim/profile_file.hpp"
 #include "nadir/sim/stability.hpp"
 
 namespace nadir::engine {
@@ -23,8 +26,12 @@ void ProblemOptions::validate() const {
   if (!(rtol > 0.0) || !(atol > 0.0))
     fail("rtol/atol", std::to_string(rtol) + "/" + std::to_string(atol), "CVODE tolerances must be > 0");
   if (batch_size < 1 || batch_size > 4096) fail("batch", std::to_string(batch_size), "must be in 1 … 4096");
-  if (scenario_kind == ScenarioKind::kRandom && scenarios < 1)
+  const bool sampled = scenario_kind == ScenarioKind::kRandom ||
+                       (scenario_kind == ScenarioKind::kProfile && profile == "scenario2");
+  if (sampled && scenarios < 1)
     fail("scenarios", std::to_string(scenarios), "at least one scenario (Q ≥ 1)");
+  if (scenario_kind == ScenarioKind::kProfile && profile.empty())
+    fail("profile", "''", "a profile name (step, scenario1, scenario2) or a profile file is needed");
   if (scenario_kind == ScenarioKind::kFile && scenarios_file.empty())
     fail("scenarios-file", "''", "a file name is needed");
 }
@@ -60,16 +67,114 @@ TrajectoryResult simulate(const Problem& pb, long scenario, double mu) {
   return simulate_trajectory(*pb.make_checker(), sim::LaneJob{scenario, mu});
 }
 
+namespace {
+
+std::string hz(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// F_ref of a spec (Hz), or nothing when it states no nominal frequency.
+std::optional<double> spec_f_ref(const stl::Spec& spec) {
+  const stl::Param* p = spec.find_param("F_ref");
+  if (!p || p->unit != stl::TimeUnit::kSamples) return std::nullopt;
+  return p->value;
+}
+
+// "uk (50 Hz), uk-paper (50 Hz), …": the presets and the frequency each was written for.
+std::string presets_with_frequencies() {
+  std::string list;
+  for (const auto& name : stl::preset_names()) {
+    const auto f = spec_f_ref(stl::load_spec(name));
+    list += (list.empty() ? "" : ", ") + name + " (" + (f ? hz(*f) + " Hz" : "no F_ref") + ")";
+  }
+  return list;
+}
+
+}  // namespace
+
+std::string euler_decay_text(const sim::EulerStability& st) {
+  std::ostringstream s;
+  s.precision(3);
+  const auto l = st.slowest_eigenvalue;
+  s << "slowest-decaying mode λ = " << l.real() << (l.imag() != 0.0 ? " ± " : "")
+    << (l.imag() != 0.0 ? hz(l.imag()) + "i" : std::string()) << " s⁻¹: Euler keeps "
+    << 100.0 * st.decay_fraction << " % of its decay per step (|1 + λΔt| = " << st.euler_step_decay
+    << " against e^(Re λ·Δt) = " << st.exact_step_decay << ")";
+  return s.str();
+}
+
+std::string euler_decay_warning(const sim::EulerStability& st) {
+  std::ostringstream s;
+  s.precision(3);
+  s << "forward Euler at dt = " << st.dt << " s is stable but not accurate: "
+    << euler_decay_text(st) << ", so that mode dies out far too slowly in the discrete model; "
+    << "dt <= " << st.dt_for_90_percent << " s keeps 90 % of its decay";
+  return s.str();
+}
+
+std::string default_spec_name(double f_nominal) {
+  for (const auto& name : stl::preset_names()) {
+    const auto f = spec_f_ref(stl::load_spec(name));
+    if (f && *f == f_nominal) return name;
+  }
+  throw InputError("no built-in spec is written for a nominal frequency of " + hz(f_nominal) +
+                   " Hz (presets: " + presets_with_frequencies() +
+                   "); give --spec FILE with a spec whose limits are in Hz of a " + hz(f_nominal) +
+                   " Hz system and whose parameter F_ref is " + hz(f_nominal));
+}
+
+std::string default_spec_name(const ProblemOptions& options) {
+  sim::Case kase = sim::load_case(options.case_name, options.sidecar);
+  // Only the settings that change the nominal frequency matter here (spec parameters are not
+  // case settings, and a spec is not known yet).
+  for (const auto& [name, value] : options.settings)
+    if (name == "f_nominal") sim::apply_setting(kase, name, value);
+  return default_spec_name(kase.f_nominal);
+}
+
+Integrator recommended_integrator(const ProblemOptions& options) {
+  const sim::Case kase = sim::load_case(options.case_name, options.sidecar);
+  try {
+    return integrator_from_string(kase.recommended_integrator);
+  } catch (const InputError& e) {
+    throw InputError("case " + kase.name + " (" + kase.source + "): recommended_integrator: " +
+                     e.what());
+  }
+}
+
+void check_nominal_frequency(const stl::Spec& spec, std::string_view spec_label,
+                             const sim::Case& kase) {
+  const auto f_ref = spec_f_ref(spec);
+  if (!f_ref || *f_ref == kase.f_nominal) return;
+  std::string fix;
+  try {
+    fix = "use --spec " + default_spec_name(kase.f_nominal) + " (written for " +
+          hz(kase.f_nominal) + " Hz), or a spec file for " + hz(kase.f_nominal) + " Hz";
+  } catch (const InputError&) {
+    fix = "no preset is written for " + hz(kase.f_nominal) + " Hz (presets: " +
+          presets_with_frequencies() + "): give --spec FILE with limits for a " +
+          hz(kase.f_nominal) + " Hz system and F_ref = " + hz(kase.f_nominal);
+  }
+  throw InputError("spec " + std::string(spec_label) + " is written for a nominal frequency of F_ref = " +
+                   hz(*f_ref) + " Hz but case " + kase.name + " has f_nominal = " +
+                   hz(kase.f_nominal) + " Hz; " + fix + " (--set F_ref=" + hz(kase.f_nominal) +
+                   " re-centres only the limits the spec writes relative to F_ref: a what-if, not "
+                   "that code's compliance; docs/specs.md)");
+}
+
 Problem make_problem(const ProblemOptions& options) {
   options.validate();
   Problem pb;
   pb.options = options;
+  if (pb.options.spec.empty()) pb.options.spec = default_spec_name(options);
   pb.kase = sim::load_case(options.case_name, options.sidecar);
 
   // Spec first (its parameter names decide where each --set goes), then the case settings.
   std::map<std::string, double> spec_params;
   {
-    const stl::Spec probe = stl::load_spec(options.spec);
+    const stl::Spec probe = stl::load_spec(pb.options.spec);
     std::vector<std::pair<std::string, double>> case_settings;
     for (const auto& [name, value] : options.settings) {
       if (probe.find_param(name)) spec_params[name] = value;
@@ -78,9 +183,11 @@ Problem make_problem(const ProblemOptions& options) {
     if (options.zbar) spec_params["zbar"] = *options.zbar;
     for (const auto& [name, value] : case_settings) sim::apply_setting(pb.kase, name, value);
   }
-  pb.spec = stl::load_spec(options.spec, spec_params);
-  pb.spec_label = options.spec;
+  pb.spec = stl::load_spec(pb.options.spec, spec_params);
+  pb.spec_label = pb.options.spec;
+  check_nominal_frequency(pb.spec, pb.spec_label, pb.kase);
   for (const auto& w : pb.kase.warnings) pb.warnings.push_back(w);
+  if (const std::string note = sim::scaling_note(pb.kase); !note.empty()) pb.notes.push_back(note);
 
   pb.build = sim::build_model(pb.kase);
   for (const auto& w : pb.build.warnings) pb.warnings.push_back(w);
@@ -88,6 +195,17 @@ Problem make_problem(const ProblemOptions& options) {
 
   pb.dt = options.dt > 0.0 ? options.dt : pb.kase.recommended_dt;
   pb.stability = sim::euler_stability(md, pb.dt);
+  if (options.integrator == Integrator::kEuler && pb.stability.stable &&
+      pb.stability.decay_fraction < 0.5)
+    pb.warnings.push_back(euler_decay_warning(pb.stability));
+  if (options.dt > 0.0 && options.dt != pb.kase.recommended_dt && options.hold == 0.0 &&
+      options.scenario_kind == ScenarioKind::kRandom)
+    pb.warnings.push_back(
+        "--dt " + hz(options.dt) + " s differs from the case's recommended " +
+        hz(pb.kase.recommended_dt) + " s and no --hold is given: w is redrawn every " +
+        hz(options.dt) + " s instead of every " + hz(pb.kase.recommended_dt) +
+        " s, a different disturbance process, so mu* changes with dt for that reason as well; "
+        "--hold " + hz(pb.kase.recommended_dt) + " keeps the process of the recommended step");
 
   stl::CompileOptions co;
   co.dt = pb.dt;
@@ -141,6 +259,15 @@ Problem make_problem(const ProblemOptions& options) {
                                               options.allow_unbounded);
       break;
     case ScenarioKind::kProfile: {
+      if (sim::is_profile_file(options.profile)) {
+        if (!options.buses.empty())
+          throw InputError("--buses: the profile file " + options.profile +
+                           " names its buses in its header; drop --buses");
+        const sim::ProfileFile file = sim::read_profile_file(options.profile);
+        pb.scenarios = sim::make_profile_source(file, pb.dt, pb.steps, md.gen_buses, md.load_buses);
+        pb.channels = sim::channels_from_buses(file.buses, md.gen_buses, md.load_buses);
+        break;
+      }
       sim::ProfileOptions po;
       po.dt = pb.dt;
       po.steps = pb.steps;
@@ -152,6 +279,9 @@ Problem make_problem(const ProblemOptions& options) {
     }
   }
   pb.Q = pb.scenarios->count();
+  // The `scenario2` family is unbounded (one member per draw): a run takes Q of them.
+  if (options.scenario_kind == ScenarioKind::kProfile && options.profile == "scenario2")
+    pb.Q = std::min(pb.Q, options.scenarios);
 
   pb.check.integrator = options.integrator;
   pb.check.eps = options.eps;

@@ -90,7 +90,7 @@ namespace {
 // fails, this tells a property of the point (no equilibrium, no AC power flow) from an error
 // every point shares (spec, scenario file), which must stop the screen.
 void build_point_model(const ProblemOptions& base, const PointSet& points, long p) {
-  const stl::Spec probe = stl::load_spec(points.spec(p, base.spec));
+  const stl::Spec probe = stl::load_spec(points.spec(p, base.spec.empty() ? default_spec_name(base) : base.spec));
   sim::Case kase = sim::load_case(base.case_name, base.sidecar);
   ProblemOptions o = base;
   for (auto& s : points.settings(p)) o.settings.push_back(std::move(s));

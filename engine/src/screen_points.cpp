@@ -240,8 +240,9 @@ void validate_points(const ProblemOptions& base, const PointSet& points) {
   // Every spec of the screen (the base spec, or each level of a `spec` axis), loaded once: an
   // unknown preset or a bad spec file stops the screen here.
   std::map<std::string, stl::Spec> probes;
+  const std::string base_spec = base.spec.empty() ? default_spec_name(base) : base.spec;
   for (long p = 0; p < points.size(); ++p) {
-    const std::string sp = points.spec(p, base.spec);
+    const std::string sp = points.spec(p, base_spec);
     if (!probes.count(sp)) probes.emplace(sp, stl::load_spec(sp));
   }
   sim::Case kase = sim::load_case(base.case_name, base.sidecar);
@@ -278,7 +279,7 @@ void validate_points(const ProblemOptions& base, const PointSet& points) {
     std::set<std::pair<double, std::string>> seen;
     for (long p = 0; p < points.size(); ++p) {
       const double v = points.values[p][j];
-      const std::string sp = points.spec(p, base.spec);
+      const std::string sp = points.spec(p, base_spec);
       const bool spec_param = probes.at(sp).find_param(name) != nullptr;
       if (!seen.insert({v, sp}).second) continue;
       auto fail = [&](const std::string& why) {

@@ -91,7 +91,8 @@ std::string config_text(const ProblemOptions& o, const PointSet& points, const B
   line("dt", num(o.dt));
   line("horizon", num(o.horizon));
   line("allow_unstable", o.allow_unstable ? "1" : "0");
-  line("spec", is_builtin_preset(o.spec) ? "preset:" + o.spec : "file " + file_identity(o.spec));
+  const std::string spec = o.spec.empty() ? default_spec_name(o) : o.spec;
+  line("spec", is_builtin_preset(spec) ? "preset:" + spec : "file " + file_identity(spec));
   line("zbar", o.zbar ? num(*o.zbar) : "default");
   line("round_bounds", o.round_bounds ? "1" : "0");
   line("eps", num(o.eps));

@@ -293,7 +293,7 @@ TermSet build_terms(const Problem& pb, const DagEval& dag, int checkpoints) {
     if (nd.op != stl::ViewOp::kPred || !dag.live(static_cast<int>(i))) continue;
     const auto& vp = view.preds[static_cast<std::size_t>(nd.pred)];
     const PredForm pf = pred_form(vp, view.signal_names);
-    const double c0 = pf.c + 50.0 * pf.af;
+    const double c0 = pf.c + md.f_nominal * pf.af;  // f = f_nominal + y/2π
     const long lo = dag.lo(static_cast<int>(i)), hi = dag.hi(static_cast<int>(i));
     const bool per_gen = pf.af != 0.0 || pf.ar != 0.0;
     if (pf.az > 0.0) {

@@ -1,5 +1,7 @@
 #include "nadir/report/bisect.hpp"
 
+#include "nadir/engine/disturbance.hpp"
+
 #include <iomanip>
 #include <sstream>
 
@@ -30,16 +32,36 @@ void answer_text(std::ostream& out, const engine::Problem& pb, const engine::Bis
       out << "μ*_Q ≥ μ_max = " << bo.mu_max << " p.u.: no scenario is violated below the search cap "
           << "(s* = 0). Raise --mu-max to search further.\n";
       break;
-    default:
-      out << (s.status == engine::BisectStatus::kInterrupted ? "INTERRUPTED: μ̂ = " : "μ*_Q = ") << s.mu_star
-          << " p.u. (" << s.mu_star * base << " MW per disturbed bus), within " << s.grid_step << " p.u.\n";
+    default: {
+      const bool deterministic = engine::is_deterministic(pb);
+      out << (s.status == engine::BisectStatus::kInterrupted ? "INTERRUPTED: μ̂ = "
+              : deterministic                                 ? "μ* = "
+                                                              : "μ*_Q = ")
+          << s.mu_star << " p.u. (" << s.mu_star * base << " MW per disturbed bus), within " << s.grid_step
+          << " p.u.\n";
+      if (s.disturbance) out << disturbance_text(pb, *s.disturbance) << "\n";
       if (s.status == engine::BisectStatus::kInterrupted)
         out << "  (an upper bound on μ*_Q over the scenarios checked before the interruption)\n";
-      out << "critical scenario: " << s.critical_scenario << " (0-based)";
-      if (bo.discard > 0) out << " after discarding " << bo.discard;
-      out << "\nbinding requirement: " << binding_text(pb, s.critical_at_mu_star.decision) << "\n";
+      if (!deterministic) {
+        out << "critical scenario: " << s.critical_scenario << " (0-based)";
+        if (bo.discard > 0) out << " after discarding " << bo.discard;
+        out << "\n";
+      }
+      out << "binding requirement: " << binding_text(pb, s.critical_at_mu_star.decision) << "\n";
+      if (s.metrics)
+        out << "frequency of the " << (deterministic ? "response" : "critical scenario") << " at μ*:\n"
+            << metrics_text(*s.metrics);
       break;
+    }
   }
+}
+
+// A deterministic disturbance: why there is no risk bound, and the audit of the one scenario.
+void no_risk_text(std::ostream& out, const engine::Problem& pb, const engine::BisectSummary& s) {
+  out << "\nno risk statement: " << engine::no_risk_reason(pb) << "\n";
+  if (s.audit.ran)
+    out << "audit: " << s.audit.points << " points in (0, μ*]: "
+        << (s.audit.passed ? "all feasible" : std::to_string(s.audit.infeasible_mu.size()) + " infeasible") << "\n";
 }
 
 void risk_text(std::ostream& out, const engine::Problem& pb, const engine::BisectOptions& bo,
@@ -82,10 +104,17 @@ std::string bisect_text(const engine::Problem& pb, const engine::BisectOptions& 
                         const BisectExtras& extras) {
   std::ostringstream out;
   out << problem_text(pb) << "\n";
-  out << "scenarios: Q = " << pb.Q << ", " << distribution_text(pb) << " (seed " << pb.options.seed << ")\n\n";
+  const bool deterministic = engine::is_deterministic(pb);
+  if (deterministic)
+    out << "disturbance: " << distribution_text(pb) << " (deterministic, one scenario)\n\n";
+  else
+    out << "scenarios: Q = " << pb.Q << ", " << distribution_text(pb) << " (seed " << pb.options.seed << ")\n\n";
   out << std::setprecision(7);
   answer_text(out, pb, bo, s);
-  if (s.status != engine::BisectStatus::kInfeasibleAtZero) risk_text(out, pb, bo, s);
+  if (s.status != engine::BisectStatus::kInfeasibleAtZero) {
+    if (deterministic) no_risk_text(out, pb, s);
+    else risk_text(out, pb, bo, s);
+  }
   out << "counts: " << s.simulations << " simulations, " << s.scenario_steps << " scenario-steps ("
       << std::setprecision(3) << static_cast<double>(s.scenario_steps) / static_cast<double>(s.full_pass_steps)
       << " × one full pass), " << s.refinements << " refinements, wall " << s.wall_seconds << " s\n";
@@ -110,7 +139,14 @@ Json bisect_json(const engine::Problem& pb, const engine::BisectOptions& bo, con
   risk["eps_nonconvex"] = s.eps_nonconvex;
   risk["eps_convex"] = s.eps_convex ? Json(*s.eps_convex) : Json(nullptr);
   risk["assumption"] = risk_assumption(pb, bo);
-  j["risk"] = risk;
+  if (engine::is_deterministic(pb)) {
+    j["risk"] = nullptr;
+    j["risk_note"] = engine::no_risk_reason(pb);
+  } else {
+    j["risk"] = risk;
+  }
+  j["disturbance"] = s.disturbance ? disturbance_json(pb, *s.disturbance) : Json(nullptr);
+  j["metrics"] = s.metrics ? metrics_json(*s.metrics) : Json(nullptr);
   j["binding"] = s.critical_scenario >= 0 ? binding_json(pb, s.critical_at_mu_star.decision)
                                           : (s.status == engine::BisectStatus::kInfeasibleAtZero
                                                  ? binding_json(pb, s.at_zero.decision)
@@ -161,18 +197,79 @@ Json bisect_json(const engine::Problem& pb, const engine::BisectOptions& bo, con
   return j;
 }
 
+std::string per_bus_text(const engine::PerBusSummary& t) {
+  std::ostringstream out;
+  if (t.first) out << problem_text(*t.first) << "\n";
+  out << "largest sustained loss of infeed (profile step: w = −1 from t = 0 on one bus at a time); "
+         "deterministic: no risk statement\n\n";
+  out << std::left << std::setw(6) << "bus" << std::setw(18) << "largest loss (MW)" << "binding requirement, time\n";
+  for (const auto& r : t.rows) {
+    std::ostringstream mw;
+    mw << std::setprecision(7);
+    if (r.status == engine::BisectStatus::kInfeasibleAtZero) mw << "infeasible at 0";
+    else mw << (r.status == engine::BisectStatus::kNotBinding ? "≥ " : "") << r.mw;
+    const std::string binding = r.status == engine::BisectStatus::kNotBinding
+                                    ? std::string("none below --mu-max")
+                                    : binding_text(*t.first, r.binding.decision);
+    // setw counts bytes: pad "≥ " (4 bytes, 2 columns) by hand.
+    const int pad = r.status == engine::BisectStatus::kNotBinding ? 20 : 18;
+    out << std::left << std::setw(6) << r.bus << std::setw(pad) << mw.str() << binding << "\n";
+  }
+  if (t.interrupted) out << "INTERRUPTED after " << t.rows.size() << " bus(es)\n";
+  out << "wall " << std::setprecision(3) << t.wall_seconds << " s\n";
+  return out.str();
+}
+
+Json per_bus_json(const engine::PerBusSummary& t) {
+  Json j;
+  j["command"] = "bisect";
+  j["mode"] = "per_bus";
+  j["status"] = t.interrupted ? "interrupted" : "ok";
+  Json arr = Json::array();
+  for (const auto& r : t.rows) {
+    Json row;
+    row["bus"] = r.bus;
+    row["status"] = engine::to_string(r.status);
+    row["mu_star"] = r.mu_star;
+    row["largest_loss_mw"] = r.mw;
+    row["binding"] = r.status == engine::BisectStatus::kNotBinding ? Json(nullptr)
+                                                                   : binding_json(*t.first, r.binding.decision);
+    row["simulations"] = r.simulations;
+    arr.push_back(std::move(row));
+  }
+  j["rows"] = arr;
+  j["risk"] = nullptr;
+  j["risk_note"] = "deterministic disturbances (one step per bus): no risk statement applies";
+  j["wall_seconds"] = t.wall_seconds;
+  if (t.first) {
+    j["base_mva"] = t.first->build.model.base_mva;
+    j["problem"] = problem_json(*t.first);
+    j["version"] = j["problem"]["version"];
+    j["warnings"] = t.first->warnings;
+  } else {
+    j["version"] = version_string();
+  }
+  return j;
+}
+
 std::string bisect_svg(const engine::Problem& pb, const engine::BisectOptions& bo, const engine::BisectSummary& s,
                        const engine::CriticalResponse& critical, bool all_thresholds) {
   plot::BisectData b;
-  const std::string what = s.critical_scenario >= 0
+  const bool deterministic = engine::is_deterministic(pb);
+  const std::string what = deterministic ? distribution_text(pb)
+                           : s.critical_scenario >= 0
                                ? "critical scenario " + std::to_string(critical.scenario) + " of Q = " + std::to_string(pb.Q)
                                : "scenario 0 (" + std::string(engine::to_string(s.status)) + ")";
   b.critical = response_data(pb, critical.response, critical.mu, what);
   std::ostringstream sub;
-  sub << "μ*_Q = " << plot::format_number(s.mu_star, 7) << " p.u.; risk ε ≤ " << plot::format_number(s.eps_nonconvex, 4)
-      << " (non-convex)";
-  if (s.eps_convex) sub << ", ≤ " << plot::format_number(*s.eps_convex, 4) << " (convex, audit passed)";
-  sub << " with confidence " << plot::format_number(1.0 - bo.beta, 4);
+  if (deterministic) {
+    sub << "μ* = " << plot::format_number(s.mu_star, 7) << " p.u.; one deterministic disturbance: no risk statement";
+  } else {
+    sub << "μ*_Q = " << plot::format_number(s.mu_star, 7) << " p.u.; risk ε ≤ "
+        << plot::format_number(s.eps_nonconvex, 4) << " (non-convex)";
+    if (s.eps_convex) sub << ", ≤ " << plot::format_number(*s.eps_convex, 4) << " (convex, audit passed)";
+    sub << " with confidence " << plot::format_number(1.0 - bo.beta, 4);
+  }
   b.critical.subtitle.insert(b.critical.subtitle.begin(), sub.str());
   b.mu_star = s.mu_star;
   b.Q = pb.Q;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "nadir/engine/problem.hpp"
 #include "nadir/sim/case_io.hpp"
 
 namespace nadir::report {
@@ -57,7 +58,8 @@ std::string case_text(const engine::CaseSummary& cs) {
         << ", phi = " << c.smib.phi << " (model units)\n";
   } else {
     out << "  buses " << c.buses.size() << ", generators " << c.generators.size() << ", lines " << c.lines.size()
-        << ", base " << c.base_mva << " MVA, f_s " << c.f_s << " Hz\n";
+        << ", base " << c.base_mva << " MVA, f_nominal " << c.f_nominal << " Hz, f_s " << c.f_s << " Hz\n";
+    if (const std::string note = sim::scaling_note(c); !note.empty()) out << "  " << note << "\n";
   }
   out << "  generator buses (m = " << L.m << "): " << ids(L.gen_buses) << "\n";
   out << "  load buses (n = " << L.n << "): " << ids(L.load_buses) << "\n";
@@ -77,12 +79,17 @@ std::string case_text(const engine::CaseSummary& cs) {
   out << "  Euler dt " << cs.dt << " s: spectral radius of I + dt A " << fmt("%.6f", st.spectral_radius)
       << (st.stable ? " (stable)" : " (UNSTABLE)") << ", largest stable dt " << fmt("%.6g", st.max_stable_dt)
       << " s (eigenvalue " << complex_text(st.dt_eigenvalue) << ")\n";
+  if (st.stable && std::isfinite(st.decay_fraction)) out << "  " << engine::euler_decay_text(st) << "\n";
   return out.str();
 }
 
 std::string case_stability_warning(const engine::CaseSummary& cs) {
   const sim::EulerStability& st = cs.stability;
-  if (st.stable) return "";
+  if (st.stable) {
+    // Stable but inaccurate: the slowest mode keeps under half of its decay per step.
+    if (std::isfinite(st.decay_fraction) && st.decay_fraction < 0.5) return engine::euler_decay_warning(st);
+    return "";
+  }
   std::ostringstream out;
   out << "forward Euler with dt = " << cs.dt << " s is unstable (spectral radius " << fmt("%.4f", st.spectral_radius)
       << " >= 1); the largest stable dt is " << fmt("%.6g", st.max_stable_dt)
@@ -93,12 +100,17 @@ std::string case_stability_warning(const engine::CaseSummary& cs) {
 Json case_json(const engine::CaseSummary& cs) {
   const sim::EulerStability& st = cs.stability;
   Json j = sim::to_json(cs.build);
+  j["f_nominal"] = cs.kase.f_nominal;  // Hz: f = f_nominal + Δω/2π
+  j["f_s"] = cs.kase.f_s;              // Hz: the per-unit scaling ω_s = 2π·f_s
   j["dt"] = cs.dt;
   j["euler_spectral_radius"] = st.spectral_radius;
   j["euler_stable"] = st.stable;
   j["max_stable_dt"] = st.max_stable_dt;
   j["limiting_eigenvalue"] = {st.dt_eigenvalue.real(), st.dt_eigenvalue.imag()};
   j["structural_zero_excluded"] = st.structural_zero_excluded;
+  j["euler_slowest_mode"] = {{"eigenvalue", {st.slowest_eigenvalue.real(), st.slowest_eigenvalue.imag()}},
+                             {"decay_fraction", json_number(st.decay_fraction)},
+                             {"dt_for_90_percent", json_number(st.dt_for_90_percent)}};
   j["case"] = sim::to_json(cs.kase);
   if (!cs.kase.imported.empty()) {
     Json a = Json::array();

@@ -1,6 +1,8 @@
 #include "nadir/report/common.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <iomanip>
 #include <sstream>
 
 #include "nadir/version.hpp"
@@ -69,11 +71,16 @@ Json problem_json(const engine::Problem& pb) {
   j["gen_buses"] = md.gen_buses;
   j["load_buses"] = md.load_buses;
   j["base_mva"] = md.base_mva;
+  j["f_nominal"] = md.f_nominal;
+  j["f_s"] = md.f_s;
   j["dt"] = pb.dt;
   j["horizon"] = pb.horizon;
   j["steps"] = pb.steps;
   j["euler_spectral_radius"] = pb.stability.spectral_radius;
   j["max_stable_dt"] = pb.stability.max_stable_dt;
+  j["euler_slowest_mode"] = {{"eigenvalue", {pb.stability.slowest_eigenvalue.real(), pb.stability.slowest_eigenvalue.imag()}},
+                             {"decay_fraction", json_number(pb.stability.decay_fraction)},
+                             {"dt_for_90_percent", json_number(pb.stability.dt_for_90_percent)}};
   j["spec"] = pb.spec_label;
   j["eps"] = pb.options.eps;
   j["integrator"] = engine::to_string(pb.options.integrator);
@@ -102,6 +109,7 @@ Json problem_json(const engine::Problem& pb) {
   j["seed"] = pb.options.seed;
   j["version"] = version_string();
   j["warnings"] = pb.warnings;
+  j["notes"] = pb.notes;
   return j;
 }
 
@@ -110,11 +118,24 @@ std::string problem_text(const engine::Problem& pb) {
   std::ostringstream s;
   s << "case " << pb.kase.name << ": " << md.m << " generator bus(es), " << md.n << " other bus(es), "
     << md.lines << " line(s), " << md.nx << " states\n";
+  for (const auto& note : pb.notes) s << note << "\n";
   s << "Δt = " << pb.dt << " s (Euler spectral radius " << pb.stability.spectral_radius
     << ", stable below " << pb.stability.max_stable_dt << " s), horizon " << pb.horizon << " s ("
     << pb.steps << " steps), integrator " << engine::to_string(pb.options.integrator) << "\n";
+  if (pb.options.integrator == engine::Integrator::kEuler && pb.stability.stable &&
+      std::isfinite(pb.stability.decay_fraction))
+    s << "  " << engine::euler_decay_text(pb.stability) << "\n";
   s << "spec " << pb.spec_label << " (ε = " << pb.options.eps << ")";
   return s.str();
+}
+
+std::string buses_text(const engine::Problem& pb) {
+  const std::vector<int> buses = pb.disturbed_buses();
+  if (buses.size() == 1) return "bus " + std::to_string(buses.front());
+  if (pb.channels.empty()) return "all " + std::to_string(buses.size()) + " buses";
+  std::string s = "buses ";
+  for (std::size_t i = 0; i < buses.size(); ++i) s += (i ? "," : "") + std::to_string(buses[i]);
+  return s;
 }
 
 std::string distribution_text(const engine::Problem& pb) {
@@ -122,6 +143,12 @@ std::string distribution_text(const engine::Problem& pb) {
   std::ostringstream s;
   if (pb.options.scenario_kind == engine::ScenarioKind::kFile)
     return "the empirical distribution of the scenarios in " + pb.options.scenarios_file;
+  if (pb.options.scenario_kind == engine::ScenarioKind::kProfile) {
+    if (pb.options.profile == "scenario2")
+      return "the paper's Scenario 2 family (a loss a ~ U(0, 1] per bus recovering in stages, then "
+             "a compensating injection b ~ U[0, 1)) on " + buses_text(pb);
+    return "profile " + pb.options.profile + " on " + buses_text(pb);
+  }
   s << "w i.i.d. uniform on [−1, 1] per hold interval of " << static_cast<double>(pb.hold_steps) * pb.dt
     << " s on ";
   if (pb.channels.empty()) {
@@ -135,6 +162,81 @@ std::string distribution_text(const engine::Problem& pb) {
     const std::vector<int> buses = pb.disturbed_buses();
     for (std::size_t i = 0; i < buses.size(); ++i) s << (i ? "," : "") << buses[i];
   }
+  return s.str();
+}
+
+Json disturbance_json(const engine::Problem& pb, const engine::DisturbanceSize& d) {
+  Json j;
+  j["kind"] = pb.options.scenario_kind == engine::ScenarioKind::kProfile
+                  ? "profile " + pb.options.profile
+                  : (pb.options.scenario_kind == engine::ScenarioKind::kFile ? "file" : "random");
+  j["deterministic"] = engine::is_deterministic(pb);
+  j["buses"] = d.buses;
+  j["mw_per_bus"] = d.mw_per_bus;
+  j["max_imbalance_mw"] = d.max_imbalance_mw;
+  j["max_imbalance_time"] = d.max_imbalance_time;
+  j["max_net_imbalance_mw"] = d.max_net_imbalance_mw;
+  return j;
+}
+
+std::string disturbance_text(const engine::Problem& pb, const engine::DisturbanceSize& d) {
+  std::ostringstream s;
+  s << std::setprecision(7);
+  const bool step = pb.options.scenario_kind == engine::ScenarioKind::kProfile &&
+                    pb.options.profile == "step";
+  if (step)
+    s << "disturbance at μ*: a sustained loss of " << d.mw_per_bus << " MW at " << buses_text(pb);
+  else
+    s << "disturbance at μ*: up to " << d.mw_per_bus << " MW at each of " << buses_text(pb);
+  if (d.buses.size() > 1 || !step)
+    s << "; largest total imbalance Σ|u| = " << d.max_imbalance_mw << " MW (t = "
+      << d.max_imbalance_time << " s), largest net imbalance |Σu| = " << d.max_net_imbalance_mw
+      << " MW";
+  return s.str();
+}
+
+Json metrics_json(const engine::Metrics& m) {
+  Json j;
+  j["dt"] = m.dt;
+  j["samples"] = m.samples;
+  j["rocof_definition"] = "max_abs_rocof: forward difference (f(k+1) - f(k))/dt; "
+                          "max_abs_rocof_window: rocof_window(f, W) = (f(k) - f(k - W/dt))/W";
+  j["rocof_window_s"] = m.rocof_window_s ? Json(*m.rocof_window_s) : Json(nullptr);
+  Json arr = Json::array();
+  for (const auto& g : m.per_generator) {
+    Json r;
+    r["bus"] = g.bus;
+    r["nadir_hz"] = json_number(g.nadir_hz);
+    r["t_nadir"] = g.t_nadir;
+    r["zenith_hz"] = json_number(g.zenith_hz);
+    r["t_zenith"] = g.t_zenith;
+    r["max_abs_rocof"] = json_number(g.max_abs_rocof);
+    r["t_max_abs_rocof"] = g.t_max_abs_rocof;
+    r["f_end_hz"] = json_number(g.f_end_hz);
+    r["max_abs_rocof_window"] = g.max_abs_rocof_window ? json_number(*g.max_abs_rocof_window)
+                                                       : Json(nullptr);
+    r["t_max_abs_rocof_window"] = g.t_max_abs_rocof_window;
+    arr.push_back(std::move(r));
+  }
+  j["per_generator"] = arr;
+  return j;
+}
+
+std::string metrics_text(const engine::Metrics& m) {
+  std::ostringstream s;
+  char line[220];
+  const double W = m.rocof_window_s.value_or(0.0);
+  std::snprintf(line, sizeof line, "  %-6s %11s %8s %12s %15s %8s %15s %11s\n", "bus", "nadir (Hz)",
+                "t (s)", "zenith (Hz)", "|RoCoF| (Hz/s)", "t (s)", "window (Hz/s)", "f end (Hz)");
+  s << line;
+  for (const auto& g : m.per_generator) {
+    std::snprintf(line, sizeof line, "  %-6d %11.6f %8.3f %12.6f %15.5f %8.3f %15.5f %11.6f\n", g.bus,
+                  g.nadir_hz, g.t_nadir, g.zenith_hz, g.max_abs_rocof, g.t_max_abs_rocof,
+                  g.max_abs_rocof_window.value_or(std::nan("")), g.f_end_hz);
+    s << line;
+  }
+  s << "  (|RoCoF|: largest forward difference over Δt = " << m.dt << " s; window: largest |f(t) − f(t − "
+    << W << " s)|/" << W << " s, the rolling RoCoF of the grid codes)\n";
   return s.str();
 }
 

@@ -22,6 +22,9 @@ std::string simulate_text(const engine::Problem& pb, long scenario, double mu, c
   out << problem_text(pb) << "\n";
   out << "disturbance: " << disturbance_name(pb, scenario) << ", μ = " << mu << " p.u. ("
       << mu * pb.build.model.base_mva << " MW per disturbed bus)\n";
+  const engine::DisturbanceSize dist = engine::disturbance_size(pb, scenario, mu);
+  out << "  largest total imbalance Σ|u| = " << dist.max_imbalance_mw << " MW at t = " << dist.max_imbalance_time
+      << " s, largest net imbalance |Σu| = " << dist.max_net_imbalance_mw << " MW\n";
   if (v.status != "ok") {
     out << "simulation: " << v.status << " after " << v.samples << " samples: the spec is violated\n";
   } else {
@@ -31,6 +34,7 @@ std::string simulate_text(const engine::Problem& pb, long scenario, double mu, c
       out << "  " << std::left << std::setw(12) << names[i] << " ρ = " << tr.subformula_rho[i] << "\n";
     out << "tightest: " << binding_text(pb, v.decision) << "\n";
   }
+  out << "frequency per generator:\n" << metrics_text(engine::metrics_of(pb.build.model, tr.trajectory));
   return out.str();
 }
 
@@ -52,6 +56,8 @@ Json simulate_json(const engine::Problem& pb, long scenario, double mu, const en
   j["subformulas"] = subs;
   j["tightest"] = binding_json(pb, v.decision);
   j["samples"] = v.samples;
+  j["disturbance"] = disturbance_json(pb, engine::disturbance_size(pb, scenario, mu));
+  j["metrics"] = metrics_json(engine::metrics_of(pb.build.model, tr.trajectory));
   return j;
 }
 

@@ -202,7 +202,9 @@ nlohmann::ordered_json to_json(const Case& c) {
   j["kind"] = std::string(to_string(c.kind));
   j["base_mva"] = c.base_mva;
   j["f_s"] = c.f_s;
+  j["f_nominal"] = c.f_nominal;
   j["recommended_dt"] = c.recommended_dt;
+  j["recommended_integrator"] = c.recommended_integrator;
   if (c.kind == CaseKind::Smib) {
     j["smib"] = ojson{{"M", c.smib.M}, {"D", c.smib.D}, {"p", c.smib.p}, {"phi", c.smib.phi}};
     return j;
@@ -231,7 +233,8 @@ Case case_from_json(const nlohmann::json& j, const std::string& source) {
   const Reader rd(source);
   rd.object(j, "", "a nadir case");
   rd.check_keys(j, "", {"format", "version", "name", "description", "kind", "base_mva", "f_s",
-                        "recommended_dt", "governor", "buses", "generators", "lines", "smib"});
+                        "f_nominal", "recommended_dt", "recommended_integrator", "governor",
+                        "buses", "generators", "lines", "smib"});
   const std::string format = rd.string(j, "", "format", std::string("nadir-case"), "\"nadir-case\"");
   if (format != "nadir-case")
     rd.fail("/format", "\"" + format + "\" is not a nadir case; expected \"nadir-case\" "
@@ -252,9 +255,17 @@ Case case_from_json(const nlohmann::json& j, const std::string& source) {
   rd.positive("/base_mva", c.base_mva, "the MVA base > 0");
   c.recommended_dt = rd.number(j, "", "recommended_dt", kNaN, "the recommended Euler step in s");
   rd.positive("/recommended_dt", c.recommended_dt, "a time step > 0 (s)");
+  c.f_nominal = rd.number(j, "", "f_nominal", DynamicDefaults::f_nominal,
+                          "the nominal frequency in Hz, e.g. 50 or 60");
+  rd.positive("/f_nominal", c.f_nominal, "a nominal frequency > 0 (Hz)");
+  c.recommended_integrator = rd.string(j, "", "recommended_integrator", std::string("euler"),
+                                       "the integrator name, e.g. \"euler\" or \"cvode\"");
+  if (c.recommended_integrator.empty())
+    rd.fail("/recommended_integrator", "empty; expected an integrator name, e.g. \"euler\"");
 
   if (c.kind == CaseKind::Smib) {
     c.f_s = rd.number(j, "", "f_s", DynamicDefaults::f_s, "Hz (unused by smib)");
+    rd.positive("/f_s", c.f_s, "a frequency > 0 (Hz; unused by smib)");
     for (const char* key : {"buses", "generators", "lines", "governor"})
       if (rd.has(j, key)) rd.fail(std::string("/") + key, "not allowed in a smib case (kind \"smib\" uses \"smib\": {M, D, p, phi})");
     if (!rd.has(j, "smib")) rd.fail("/smib", "missing; expected {\"M\", \"D\", \"p\", \"phi\"}");
@@ -271,7 +282,11 @@ Case case_from_json(const nlohmann::json& j, const std::string& source) {
     return c;
   }
   if (rd.has(j, "smib")) rd.fail("/smib", "only allowed with \"kind\": \"smib\"");
-  c.f_s = rd.number(j, "", "f_s", kNaN, "the per-unit scaling frequency in Hz, e.g. 10");
+  // Physical per-unit scaling unless the file says otherwise (docs/method.md §2, revised).
+  if (!rd.has(j, "f_s"))
+    c.warnings.push_back(source + ": f_s not given: physical per-unit scaling f_s = f_nominal = " +
+                         num(c.f_nominal) + " Hz");
+  c.f_s = rd.number(j, "", "f_s", c.f_nominal, "the per-unit scaling frequency in Hz, e.g. 50");
   rd.positive("/f_s", c.f_s, "a frequency > 0 (Hz)");
   c.governor = rd.boolean(j, "", "governor", true);
 
@@ -401,8 +416,9 @@ DynamicData parse_sidecar(std::string_view text, const std::string& source) {
   const json j = parse_json_text(text, source);
   const Reader rd(source);
   rd.object(j, "", "a dynamic-data sidecar");
-  rd.check_keys(j, "", {"format", "version", "name", "description", "f_s", "recommended_dt",
-                        "governor", "defaults", "generators", "buses"});
+  rd.check_keys(j, "", {"format", "version", "name", "description", "f_s", "f_nominal",
+                        "recommended_dt", "recommended_integrator", "governor", "defaults",
+                        "generators", "buses"});
   const std::string format =
       rd.string(j, "", "format", std::string("nadir-dynamics"), "\"nadir-dynamics\"");
   if (format != "nadir-dynamics")
@@ -414,8 +430,13 @@ DynamicData parse_sidecar(std::string_view text, const std::string& source) {
     d.description = rd.string(j, "", "description", std::nullopt, "free text");
   d.f_s = rd.optional_number(j, "", "f_s", "the per-unit scaling frequency in Hz");
   if (d.f_s) rd.positive("/f_s", *d.f_s, "a frequency > 0 (Hz)");
+  d.f_nominal = rd.optional_number(j, "", "f_nominal", "the nominal frequency in Hz, e.g. 50 or 60");
+  if (d.f_nominal) rd.positive("/f_nominal", *d.f_nominal, "a nominal frequency > 0 (Hz)");
   d.recommended_dt = rd.optional_number(j, "", "recommended_dt", "the recommended Euler step in s");
   if (d.recommended_dt) rd.positive("/recommended_dt", *d.recommended_dt, "a time step > 0 (s)");
+  if (rd.has(j, "recommended_integrator"))
+    d.recommended_integrator = rd.string(j, "", "recommended_integrator", std::nullopt,
+                                         "the integrator name, e.g. \"euler\" or \"cvode\"");
   if (rd.has(j, "governor")) d.governor = rd.boolean(j, "", "governor", true);
 
   auto gen_fields = [&](const json& o, const std::string& p, std::optional<double>& H,
@@ -433,11 +454,17 @@ DynamicData parse_sidecar(std::string_view text, const std::string& source) {
 
   if (rd.has(j, "defaults")) {
     const json& o = j["defaults"];
-    rd.object(o, "/defaults", "{H, D_G, T, R, D_L}");
-    rd.check_keys(o, "/defaults", {"H", "D_G", "T", "R", "D_L"});
+    rd.object(o, "/defaults", "{H, D_G, T, R, D_L, D_load, D_L_floor}");
+    rd.check_keys(o, "/defaults", {"H", "D_G", "T", "R", "D_L", "D_load", "D_L_floor"});
     gen_fields(o, "/defaults", d.H, d.D_G, d.T, d.R);
     d.D_L = rd.optional_number(o, "/defaults", "D_L", "the load damping D_L in pu");
     if (d.D_L) rd.positive("/defaults/D_L", *d.D_L, "the load damping D_L > 0 (pu)");
+    d.D_load = rd.optional_number(o, "/defaults", "D_load",
+                                  "the load damping per pu load, pu/pu (e.g. 1 to 2)");
+    if (d.D_load) rd.nonnegative("/defaults/D_load", *d.D_load, "a load damping D_load >= 0 (pu/pu)");
+    d.D_L_floor = rd.optional_number(o, "/defaults", "D_L_floor",
+                                     "the smallest D_L at a bus without a generator, pu");
+    if (d.D_L_floor) rd.positive("/defaults/D_L_floor", *d.D_L_floor, "a floor D_L_floor > 0 (pu)");
   }
   if (rd.has(j, "generators")) {
     const json& arr = rd.array(j, "", "generators", "{bus, H, D_G, T, R}");
@@ -489,11 +516,23 @@ void apply_dynamic_data(Case& c, const DynamicData& d, bool fill_missing) {
   std::map<std::string, Defaulted> defaulted;  // quantity → elements that got nadir's default
   std::vector<std::string> scalar_defaults;
 
+  // The nominal frequency first: physical scaling (f_s = f_nominal) follows it.
+  if (d.f_nominal) {
+    if (!d.f_s && c.f_s == c.f_nominal) c.f_s = *d.f_nominal;  // a physical case stays physical
+    c.f_nominal = *d.f_nominal;
+  } else if (fill_missing && std::isnan(c.f_nominal)) {
+    c.f_nominal = DynamicDefaults::f_nominal;
+    scalar_defaults.push_back("f_nominal = " + num(c.f_nominal) +
+                              " Hz (a MATPOWER file does not state it; give \"f_nominal\" in the "
+                              "sidecar, e.g. 60 for a North American system)");
+  }
   if (d.f_s) c.f_s = *d.f_s;
   else if (fill_missing && std::isnan(c.f_s)) {
-    c.f_s = DynamicDefaults::f_s;
-    scalar_defaults.push_back("f_s = " + num(c.f_s) + " Hz");
+    c.f_s = c.f_nominal;
+    scalar_defaults.push_back("f_s = f_nominal = " + num(c.f_s) +
+                              " Hz (physical per-unit scaling, omega_s = 2 pi f_nominal)");
   }
+  if (d.recommended_integrator) c.recommended_integrator = *d.recommended_integrator;
   if (d.recommended_dt) c.recommended_dt = *d.recommended_dt;
   else if (fill_missing && std::isnan(c.recommended_dt)) {
     c.recommended_dt = DynamicDefaults::recommended_dt;
@@ -515,9 +554,6 @@ void apply_dynamic_data(Case& c, const DynamicData& d, bool fill_missing) {
   for (const auto& b : d.buses) {
     if (!bus_ids.count(b.id))
       throw InputError(b.origin + "/id: bus " + std::to_string(b.id) + " does not exist in " + who);
-    if (gen_buses.count(b.id) && b.D_L)
-      c.warnings.push_back(b.origin + ": D_L at generator bus " + std::to_string(b.id) +
-                           " is not used by the model (generator buses have D_G only)");
     per_bus[b.id] = &b;
   }
 
@@ -538,16 +574,29 @@ void apply_dynamic_data(Case& c, const DynamicData& d, bool fill_missing) {
             DynamicDefaults::H_machine * mbase / c.base_mva);
     resolve(g.D_G, own ? own->D_G : std::nullopt, d.D_G, "D_G", g.bus, DynamicDefaults::D_G);
     resolve(g.T, own ? own->T : std::nullopt, d.T, "T", g.bus, DynamicDefaults::T);
-    resolve(g.R, own ? own->R : std::nullopt, d.R, "R", g.bus, DynamicDefaults::R);
+    resolve(g.R, own ? own->R : std::nullopt, d.R, "R", g.bus,
+            DynamicDefaults::R_machine * c.base_mva / mbase);
   }
+  // Load damping proportional to the bus's load (the frequency dependence of the load itself),
+  // at generator buses too, where the model adds it to the machines' D_G; a bus without a
+  // generator keeps at least the floor, so that its angle stays a dynamic state.
+  const double d_load = d.D_load.value_or(DynamicDefaults::D_load);
+  const double floor = d.D_L_floor.value_or(DynamicDefaults::D_L_floor);
   for (auto& b : c.buses) {
     const DynamicData::BusData* own = per_bus.count(b.id) ? per_bus[b.id] : nullptr;
-    if (gen_buses.count(b.id)) {
-      if (own && own->D_L) b.D_L = *own->D_L;
-      if (std::isnan(b.D_L)) b.D_L = 0.0;  // unused at generator buses: no warning
-      continue;
-    }
-    resolve(b.D_L, own ? own->D_L : std::nullopt, d.D_L, "D_L", b.id, DynamicDefaults::D_L);
+    const bool gen = gen_buses.count(b.id) > 0;
+    const double prop = d_load * std::max(b.Pd, 0.0) / c.base_mva;
+    const double dflt = gen ? prop : std::max(prop, floor);
+    // A sidecar that states the load-damping rule (D_load) gives data, not a default: no warning.
+    // So does a generator bus without load: there is no load damping to assume.
+    const bool stated = d.D_load || (gen && prop == 0.0);
+    const std::optional<double> rule =
+        stated && fill_missing && std::isnan(b.D_L) ? std::optional<double>(dflt) : std::nullopt;
+    // The sidecar's constant default D_L is for buses without a generator (as before load
+    // damping at generator buses existed); a generator bus takes its own value or the rule.
+    const std::optional<double> dflt_given = !gen && d.D_L ? d.D_L : rule;
+    resolve(b.D_L, own ? own->D_L : std::nullopt, dflt_given,
+            gen ? "D_L at generator buses" : "D_L", b.id, dflt);
   }
 
   if (!fill_missing) return;
@@ -559,22 +608,26 @@ void apply_dynamic_data(Case& c, const DynamicData& d, bool fill_missing) {
     for (const auto& x : scalar_defaults) s += (s.empty() ? "" : ", ") + x;
     c.warnings.push_back(lead + s);
   }
+  const std::string dl_rule = "pu = " + num(d_load) + " x max(Pd, 0)/base_mva (load damping " +
+                              num(d_load) + " % load per % frequency";
   const std::map<std::string, std::pair<std::string, std::string>> what = {
       {"H", {"H", "s (5 s on the machine base, i.e. 5*mbase/base_mva s on the case base)"}},
-      {"D_G", {"D_G", "pu"}},
+      {"D_G", {"D_G", "pu (machine damping not modelled; the bus's load damping is D_L)"}},
       {"T", {"T", "s"}},
-      {"R", {"R", "pu"}},
-      {"D_L", {"D_L", "pu"}}};
-  for (const char* q : {"H", "D_G", "T", "R", "D_L"}) {
+      {"R", {"R", "pu (5 % droop on the machine base, i.e. 0.05*base_mva/mbase on the case base)"}},
+      {"D_L", {"D_L", dl_rule + ", Kundur 1994 section 11.1; at least " + num(floor) +
+                          " pu at a bus without a generator)"}},
+      {"D_L at generator buses", {"D_L", dl_rule + ", added to the machines' D_G)"}}};
+  for (const char* q : {"H", "D_G", "T", "R", "D_L", "D_L at generator buses"}) {
     const auto it = defaulted.find(q);
     if (it == defaulted.end()) continue;
     const auto& e = it->second;
     const bool same = std::all_of(e.values.begin(), e.values.end(),
                                   [&](double v) { return v == e.values.front(); });
-    const bool is_bus = std::string(q) == "D_L";
-    std::string s = lead + q + " = ";
-    if (same) s += num(e.values.front()) + " " + what.at(q).second;
-    else s += "per element " + what.at(q).second;
+    const bool is_bus = std::string(q).rfind("D_L", 0) == 0;
+    std::string s = lead + what.at(q).first;
+    if (same) s += " = " + num(e.values.front()) + " " + what.at(q).second;
+    else s += " per element, " + what.at(q).second;
     s += std::string(" for ") + (is_bus ? "bus" : "the generator") + (e.buses.size() > 1 ? (is_bus ? "es " : "s at buses ") : (is_bus ? " " : " at bus "));
     for (std::size_t i = 0; i < e.buses.size(); ++i) {
       if (i) s += ", ";

@@ -256,6 +256,7 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   observer.begin_block(first_job, jobs);
 
   constexpr double kInvTwoPi = 0.5 / std::numbers::pi;
+  const double f_nom = md.f_nominal;  // f = f_nominal + y/2π (Hz)
   const long chunk = static_cast<long>(ws.w_chunk.size()) / (std::max(nc, 1) * B);
   long chunk_k0 = -chunk;  // first step held in w_chunk
 
@@ -269,7 +270,7 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
   // f at sample 0 (x_0 = 0, but computed the same way as every later sample).
   cy_->apply(s, f_prev, B, lanes);
   for (int g = 0; g < m; ++g)
-    for (int l = 0; l < lanes; ++l) f_prev[g * B + l] = 50.0 + f_prev[g * B + l] * kInvTwoPi;
+    for (int l = 0; l < lanes; ++l) f_prev[g * B + l] = f_nom + f_prev[g * B + l] * kInvTwoPi;
 
   // A source with a lane-major path (the random generator) writes w_chunk ([step·channel][lane])
   // itself. Otherwise lane l's steps are fetched into its own row of w_lane ([lane][step·channel])
@@ -357,7 +358,7 @@ EulerCounters EulerSimulator::run_block(EulerWorkspace& ws, const ScenarioSource
       double* fs = sig + g * B;
       double* rs = sig + (m + g) * B;
       for (int l = 0; l < lanes; ++l) {
-        fn[l] = 50.0 + fn[l] * kInvTwoPi;
+        fn[l] = f_nom + fn[l] * kInvTwoPi;
         fs[l] = fp[l];
         rs[l] = (fn[l] - fp[l]) / dt;
       }

@@ -323,6 +323,7 @@ Case matpower_to_case(const MatpowerFile& f, const std::string& sidecar_path) {
   c.kind = CaseKind::Network;
   c.base_mva = f.base_mva;
   c.f_s = kNaN;             // "not given": filled from the sidecar or the defaults
+  c.f_nominal = kNaN;       // a MATPOWER file does not state its nominal frequency
   c.recommended_dt = kNaN;
 
   std::map<int, int> bus_line;    // bus id → file line

@@ -58,6 +58,7 @@ ModelBuild build_smib(const Case& c) {
   L.phi_star = Eigen::VectorXd::Constant(1, d);
   L.base_mva = c.base_mva;
   L.f_s = c.f_s;
+  L.f_nominal = c.f_nominal;
   L.recommended_dt = c.recommended_dt;
   L.delta_star = Eigen::VectorXd::Constant(1, d);
   L.P = Eigen::VectorXd::Constant(1, s.p);
@@ -135,8 +136,10 @@ ModelBuild build_network(const Case& c, const ModelOptions& o) {
       }
       P(k) += g->Pg;
     }
+    // The frequency dependence of the bus's own load damps the machines' swing (D_L of a
+    // generator bus, 0 in the paper's cases).
     b.M(k) = M;
-    b.D_G(k) = D;
+    b.D_G(k) = D + c.buses[order[k]].D_L / ws;
     if (c.governor) {
       b.R_inv(k) = rinv;
       b.T(k) = same_T ? machines[k].front()->T : Tw / rinv;
@@ -299,6 +302,7 @@ ModelBuild build_network(const Case& c, const ModelOptions& o) {
   L.phi_star = phi_star;
   L.base_mva = c.base_mva;
   L.f_s = c.f_s;
+  L.f_nominal = c.f_nominal;
   L.recommended_dt = c.recommended_dt;
   L.delta_star = b.delta_star;
   L.P = b.P;
@@ -421,6 +425,7 @@ nlohmann::ordered_json to_json(const ModelBuild& b) {
   j["base_mva"] = L.base_mva;
   j["f_s"] = L.f_s;
   j["omega_s"] = 2.0 * std::numbers::pi * L.f_s;
+  j["f_nominal"] = L.f_nominal;
   j["recommended_dt"] = L.recommended_dt;
   j["m"] = L.m;
   j["n"] = L.n;

@@ -91,10 +91,21 @@ std::optional<CaseKind> case_kind_from_string(std::string_view s) {
 
 double Case::omega_s() const { return 2.0 * std::numbers::pi * f_s; }
 
+std::string scaling_note(const Case& c) {
+  if (c.kind != CaseKind::Network || c.f_s == c.f_nominal) return {};
+  const std::string head = "model scaling f_s = " + num(c.f_s) + " Hz";
+  const std::string why = c.f_s == 10.0 ? ", as Lee et al. 2019"
+                                        : ", not the nominal " + num(c.f_nominal) + " Hz";
+  char ratio[32];
+  std::snprintf(ratio, sizeof ratio, "%.4g", c.f_s / c.f_nominal);
+  return head + why + ": Hz deviations are f_s/f_nominal = " + ratio + " of a physical system's";
+}
+
 void validate_case(const Case& c, std::vector<std::string>* warnings) {
   const std::string cname = c.source.empty() ? c.name : c.source;
   require_positive(cname, "base_mva", c.base_mva, "the MVA base, e.g. 100");
   require_positive(cname, "recommended_dt", c.recommended_dt, "a time step in seconds");
+  require_positive(cname, "f_nominal", c.f_nominal, "the nominal frequency in Hz, e.g. 50 or 60");
   if (c.kind == CaseKind::Smib) {
     const auto& s = c.smib;
     const std::string at = cname + " (smib)";
@@ -121,7 +132,7 @@ void validate_case(const Case& c, std::vector<std::string>* warnings) {
     require_finite(at, "Bs", b.Bs);
     require_positive(at, "Vm", b.Vm, "a voltage magnitude in pu, e.g. 1.0");
     require_finite(at, "Va", b.Va);
-    require_nonneg(at, "D_L", b.D_L, "the load damping D_L > 0 (pu)");
+    require_nonneg(at, "D_L", b.D_L, "the load damping D_L >= 0 (pu)");
     if (b.type == BusType::Ref) refs.push_back(b.id);
   }
   if (refs.empty())
@@ -214,8 +225,11 @@ std::vector<SettingInfo> setting_names(CaseKind kind) {
             {"inertia_scale", "multiply M (> 0)"},
             {"damping_scale", "multiply D (>= 0)"},
             {"load_scale", "multiply p (>= 0)"},
-            {"base_mva", "re-express every per-unit value on a new MVA base (> 0)"}};
+            {"base_mva", "re-express every per-unit value on a new MVA base (> 0)"},
+            {"f_nominal", "nominal frequency, Hz (> 0): f = f_nominal + y/2pi"}};
   return {{"f_s", "per-unit scaling frequency, Hz (> 0)"},
+          {"f_nominal", "nominal frequency, Hz (> 0); a physically scaled case (f_s = f_nominal) "
+                        "keeps f_s = f_nominal"},
           {"base_mva", "re-express every per-unit value on a new MVA base (> 0; same physics)"},
           {"load_scale", "multiply every load Pd, Qd and every generator Pg (>= 0)"},
           {"inertia_scale", "multiply every H (> 0)"},
@@ -224,13 +238,13 @@ std::vector<SettingInfo> setting_names(CaseKind kind) {
           {"governor_T", "set T of every generator (s, > 0)"},
           {"H", "set H of every generator (s, > 0)"},
           {"D_G", "set D_G of every generator (pu, >= 0)"},
-          {"D_L", "set D_L of every bus (pu, > 0)"},
+          {"D_L", "set D_L of every bus without a generator (pu, > 0)"},
           {"H@BUS", "H of the generator at bus BUS (s, > 0)"},
           {"D_G@BUS", "D_G of the generator at bus BUS (pu, >= 0)"},
           {"T@BUS", "T of the generator at bus BUS (s, > 0)"},
           {"R@BUS", "R of the generator at bus BUS (pu, > 0)"},
           {"Pg@BUS", "Pg of the generator at bus BUS (MW)"},
-          {"D_L@BUS", "D_L of bus BUS (pu, > 0)"},
+          {"D_L@BUS", "D_L of bus BUS (pu, > 0; at a generator bus it adds to D_G)"},
           {"Pd@BUS", "active load of bus BUS (MW)"},
           {"Qd@BUS", "reactive load of bus BUS (MVAr)"}};
 }
@@ -294,6 +308,7 @@ void apply_smib(Case& c, std::string_view name, double value) {
   if (name == "inertia_scale") { check_domain(name, value, Domain::Positive); s.M *= value; return; }
   if (name == "damping_scale") { check_domain(name, value, Domain::NonNegative); s.D *= value; return; }
   if (name == "load_scale") { check_domain(name, value, Domain::NonNegative); s.p *= value; return; }
+  if (name == "f_nominal") { check_domain(name, value, Domain::Positive); c.f_nominal = value; return; }
   if (name == "base_mva") {
     check_domain(name, value, Domain::Positive);
     const double k = c.base_mva / value;  // every term of the swing equation is in pu of base
@@ -335,6 +350,12 @@ void apply_setting(Case& c, std::string_view name, double value) {
   }
 
   if (name == "f_s") { check_domain(name, value, Domain::Positive); c.f_s = value; return; }
+  if (name == "f_nominal") {
+    check_domain(name, value, Domain::Positive);
+    if (c.f_s == c.f_nominal) c.f_s = value;  // physical scaling stays physical (documented)
+    c.f_nominal = value;
+    return;
+  }
   if (name == "base_mva") {
     check_domain(name, value, Domain::Positive);
     // Per-unit values on the system base: impedances scale with S, admittances, inertias,
@@ -396,8 +417,13 @@ void apply_setting(Case& c, std::string_view name, double value) {
     return;
   }
   if (name == "D_L") {
+    // Buses without a generator only: at a generator bus D_L is the load damping the model adds
+    // to the machines' D_G (set it there with D_L@BUS).
     check_domain(name, value, Domain::Positive);
-    for (auto& b : c.buses) b.D_L = value;
+    std::set<int> gen_buses;
+    for (const auto& g : c.generators) gen_buses.insert(g.bus);
+    for (auto& b : c.buses)
+      if (!gen_buses.count(b.id)) b.D_L = value;
     return;
   }
   throw InputError("--set " + std::string(name) + ": unknown setting; valid: " +

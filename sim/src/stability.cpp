@@ -65,7 +65,43 @@ EulerStability euler_stability(const LureModel& model, double dt) {
     }
   }
   s.stable = s.spectral_radius < 1.0;
+
+  // The slowest-decaying mode and how much of its decay Euler keeps.
+  s.decay_fraction = std::numeric_limits<double>::quiet_NaN();
+  s.dt_for_90_percent = std::numeric_limits<double>::quiet_NaN();
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+    if (i == skip) continue;
+    if (lambda(i).real() == s.continuous_abscissa) {
+      s.slowest_eigenvalue = std::complex<double>(lambda(i).real(), std::abs(lambda(i).imag()));
+      break;
+    }
+  }
+  const std::complex<double> l = s.slowest_eigenvalue;
+  if (l.real() < 0.0) {
+    s.euler_step_decay = std::abs(1.0 + dt * l);
+    s.exact_step_decay = std::exp(l.real() * dt);
+    s.decay_fraction = euler_decay_fraction(l, dt);
+    if (s.decay_fraction >= 0.9) {
+      s.dt_for_90_percent = dt;
+    } else {
+      // For small Δt the fraction is 1 + (Im²λ − Re²λ)·Δt/(2 Re λ) + O(Δt²) → 1: bisect on
+      // (0, dt] for the largest step that keeps 90 %.
+      double lo = 0.0, hi = dt;
+      while (hi - lo > 1e-3 * hi) {
+        const double mid = 0.5 * (lo + hi);
+        (euler_decay_fraction(l, mid) >= 0.9 ? lo : hi) = mid;
+      }
+      s.dt_for_90_percent = lo;
+    }
+  }
   return s;
+}
+
+double euler_decay_fraction(std::complex<double> lambda, double dt) {
+  if (!(lambda.real() < 0.0) || !(dt > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  // ln|1 + λΔt| = ½·log1p(2 Re λ Δt + |λ|² Δt²), accurate also when λΔt is tiny.
+  const double x = 2.0 * lambda.real() * dt + std::norm(lambda) * dt * dt;
+  return 0.5 * std::log1p(x) / (lambda.real() * dt);
 }
 
 }  // namespace nadir::sim

@@ -117,19 +117,39 @@ TEST(Matpower, MissingDynamicDataIsDefaultedAndEveryDefaultNamed) {
   const Case c = import_text(kFourBus);
   std::string all;
   for (const auto& w : c.warnings) all += w + "\n";
-  for (const char* q : {"f_s = 10 Hz", "recommended_dt = 0.005 s", "H = 5 s", "D_G = 2 pu",
-                        "T = 0.5 s", "R = 0.05 pu", "D_L = 30 pu for buses 3, 4"})
+  for (const char* q : {"f_nominal = 50 Hz", "f_s = f_nominal = 50 Hz", "recommended_dt = 0.005 s",
+                        "H = 5 s", "D_G = 0 pu", "T = 0.5 s", "R = 0.05 pu", "D_L per element",
+                        "3 (0.8), 4 (0.4)", "D_L = 0.2 pu"})
     EXPECT_CONTAINS(all, q);
   EXPECT_CONTAINS(all, "generators at buses 1, 2");
   EXPECT_EQ(c.generators[0].H, 5.0);
-  EXPECT_EQ(c.buses[2].D_L, 30.0);
-  EXPECT_EQ(c.buses[0].D_L, 0.0);  // generator bus: unused, not warned about
+  // Physical scaling (docs/method.md §2, revised): f_s = f_nominal when the data do not say.
+  EXPECT_EQ(c.f_nominal, 50.0);
+  EXPECT_EQ(c.f_s, 50.0);
+  // Load damping 1 % per % of the bus's load, on the 100 MVA base: Pd = 80 MW -> 0.8 pu.
+  EXPECT_DOUBLE_EQ(c.buses[2].D_L, 0.8);
+  EXPECT_DOUBLE_EQ(c.buses[3].D_L, 0.4);
+  EXPECT_EQ(c.buses[0].D_L, 0.0);         // generator bus without load
+  EXPECT_DOUBLE_EQ(c.buses[1].D_L, 0.2);  // generator bus with 20 MW of load: adds to its D_G
+}
+
+TEST(Matpower, LoadDampingHasAFloorAtBusesWithoutLoadAndDroopIsOnTheMachineBase) {
+  // Bus 4 loses its load (and has no generator): it keeps the floor 0.01 pu. Generator 2 is
+  // rated 200 MVA: 5 % droop on its rating is 0.05·100/200 = 0.025 pu on the case base.
+  std::string text = kFourBus;
+  text.replace(text.find("4	1	40, 10"), 10, "4	1	0, 10");
+  text.replace(text.find("2	70	0	100	-100	1.01	100	1"), 29, "2	70	0	100	-100	1.01	200	1");
+  const Case c = import_text(text);
+  EXPECT_EQ(c.buses[3].D_L, DynamicDefaults::D_L_floor);
+  EXPECT_EQ(c.generators[1].R, 0.025);
+  EXPECT_EQ(c.generators[1].H, 10.0);  // 5 s on 200 MVA
+  EXPECT_EQ(c.generators[0].R, 0.05);
 }
 
 TEST(Matpower, SidecarSuppliesDynamicDataAndOnlyTheRestIsDefaulted) {
   const std::filesystem::path p =
       std::filesystem::temp_directory_path() / ("nadir_mp_dyn_" + std::to_string(::getpid()) + ".json");
-  std::ofstream(p) << R"({"format": "nadir-dynamics", "f_s": 10, "recommended_dt": 0.01,
+  std::ofstream(p) << R"({"format": "nadir-dynamics", "f_s": 10, "f_nominal": 50, "recommended_dt": 0.01,
     "defaults": {"D_G": 2, "T": 0.5, "R": 0.05, "D_L": 30},
     "generators": [{"bus": 1, "H": 8}]})";
   const Case c = matpower_to_case(parse_matpower(kFourBus, "four.m"), p.string());
@@ -149,7 +169,7 @@ TEST(Matpower, ImportedCase9WithTheMethodSidecarGivesTheBuiltinIeee9Model) {
   const std::string mp = nadir::test::matpower_case("case9.m");
   const std::filesystem::path p =
       std::filesystem::temp_directory_path() / ("nadir_mp_9_" + std::to_string(::getpid()) + ".json");
-  std::ofstream(p) << R"({"f_s": 10, "recommended_dt": 0.005,
+  std::ofstream(p) << R"({"f_s": 10, "f_nominal": 50, "recommended_dt": 0.005,
     "defaults": {"D_G": 2, "T": 0.5, "R": 0.05, "D_L": 30},
     "generators": [{"bus": 1, "H": 23.64}, {"bus": 2, "H": 6.4}, {"bus": 3, "H": 3.01}]})";
   const Case c = load_case(mp, p.string());

@@ -48,6 +48,8 @@
 #include <vector>
 
 #include "nadir/engine/check.hpp"
+#include "nadir/engine/disturbance.hpp"
+#include "nadir/engine/metrics.hpp"
 #include "nadir/engine/problem.hpp"
 
 namespace nadir::engine {
@@ -140,6 +142,10 @@ struct BisectSummary {
   long long scenario_steps = 0;
   long long full_pass_steps = 0;   ///< Q · N: what one pass of every scenario to the end costs
   double wall_seconds = 0.0;       ///< of the whole bisection (audit and validation included)
+  /// The critical scenario at μ* in MW and its frequency metrics (nadir, zenith, RoCoF, f at the
+  /// end, per generator); filled by bisect(Problem, …) when status is kOk, empty otherwise.
+  std::optional<DisturbanceSize> disturbance;
+  std::optional<Metrics> metrics;
 };
 
 /// A bound the shards of one sharded bisection share (bisect_shard.hpp, docs/scale.md "Shared
@@ -165,7 +171,8 @@ BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& option
                      const SharedBound* shared = nullptr);
 
 /// The same on a problem: scenarios 0 … Q−1 of its scenario set and, with options.validate = M,
-/// M fresh scenarios of another random stream (make_validation_scenarios).
+/// M fresh scenarios of another random stream (make_validation_scenarios); then the critical
+/// scenario's disturbance size and metrics at μ* (one more simulation to the end).
 BisectSummary bisect(const Problem& problem, const BisectOptions& options,
                      const std::atomic<bool>* stop = nullptr,
                      const std::function<void(long done, long total, double mu_hat)>& progress = {});

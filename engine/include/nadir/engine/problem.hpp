@@ -33,7 +33,9 @@ struct ProblemOptions {
   double horizon = 0.0;                   ///< s; 0 = the spec's horizon
   bool allow_unstable = false;
   // Spec.
-  std::string spec = "uk";                ///< preset name or file
+  /// Preset name or file; empty = the preset written for the case's nominal frequency
+  /// (default_spec_name: "uk" for a 50 Hz case).
+  std::string spec;
   std::optional<double> zbar;             ///< line-angle limit z̄ (rad), the spec's `zbar`
   bool round_bounds = true;               ///< docs/method.md §5 window rounding when Δt does not divide a bound
   double eps = 0.0;                       ///< robustness margin ε
@@ -70,6 +72,9 @@ struct Problem {
   CheckOptions check;
   std::vector<std::string> clipped;       ///< operators clipped by a horizon shorter than the spec's
   std::vector<std::string> warnings;
+  /// Plain statements every report of this problem prints (not warnings): the scaling note of a
+  /// case with f_s ≠ f_nominal (sim::scaling_note), …
+  std::vector<std::string> notes;
   sim::EulerStability stability;
 
   /// The checker for this problem (scenarios as given).
@@ -81,6 +86,30 @@ struct Problem {
   /// Signals names of the monitor: f, rocof, zmax.
   static std::vector<std::string> signal_names();
 };
+
+/// The preset a problem uses when no spec is named: the first of stl::preset_names() whose
+/// parameter F_ref (the nominal frequency it was written for, Hz) equals f_nominal, e.g. "uk"
+/// for 50 Hz. InputError listing the presets and their frequencies when none fits.
+std::string default_spec_name(double f_nominal);
+/// default_spec_name for the case of `options` (loaded, with its settings applied).
+std::string default_spec_name(const ProblemOptions& options);
+
+/// The integrator the case of `options` recommends (sim::Case::recommended_integrator, checked:
+/// InputError naming the case and the valid names for an unknown one).
+Integrator recommended_integrator(const ProblemOptions& options);
+
+/// "slowest-decaying mode λ = a ± bi s⁻¹: Euler keeps X % of its decay per step (…)".
+std::string euler_decay_text(const sim::EulerStability& st);
+/// The warning of a stable Euler step that keeps less than half the slowest mode's decay, with
+/// the Δt that keeps 90 %.
+std::string euler_decay_warning(const sim::EulerStability& st);
+
+/// The nominal-frequency check of docs/method.md §2 (revised): a spec with a parameter F_ref was
+/// written for that nominal frequency; running it on a case of another f_nominal throws
+/// InputError naming both values and the fix. A spec without F_ref states no frequency and
+/// passes (its limits are taken as absolute Hz).
+void check_nominal_frequency(const stl::Spec& spec, std::string_view spec_label,
+                             const sim::Case& kase);
 
 /// Builds the problem; InputError for bad input (case, spec, scenarios, options).
 Problem make_problem(const ProblemOptions& options);

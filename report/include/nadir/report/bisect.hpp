@@ -4,6 +4,7 @@
 #include <string>
 
 #include "nadir/engine/bisect.hpp"
+#include "nadir/engine/per_bus.hpp"
 #include "nadir/engine/problem.hpp"
 #include "nadir/engine/worst.hpp"
 #include "nadir/report/common.hpp"
@@ -19,13 +20,21 @@ struct BisectExtras {
 /// "with confidence 0.9500, a disturbance drawn from …, scaled by mu*, breaks the spec with
 /// probability at most eps": what the risk bound states.
 std::string risk_assumption(const engine::Problem& pb, const engine::BisectOptions& options);
-/// The human report: problem, scenarios, μ*_Q (or why there is none), risk, audit, validation,
-/// curve, counts, and the worst-case table.
+/// The human report: problem, scenarios, μ*_Q (or why there is none), the disturbance in MW and
+/// the frequency metrics at μ*, risk (or, for a deterministic profile, why there is none), audit,
+/// validation, curve, counts, and the worst-case table.
 std::string bisect_text(const engine::Problem& pb, const engine::BisectOptions& options,
                         const engine::BisectSummary& s, const BisectExtras& extras = {});
-/// The JSON record (README "The main job"): mu_star, critical_scenario, risk, binding, …, problem.
+/// The JSON record (README "The main job"): mu_star, critical_scenario, risk (null with a
+/// risk_note for a deterministic profile), disturbance, metrics, binding, …, problem.
 Json bisect_json(const engine::Problem& pb, const engine::BisectOptions& options, const engine::BisectSummary& s,
                  const BisectExtras& extras = {});
+/// `bisect --per-bus`: the problem of the first row, then one line per bus: bus, largest loss (MW),
+/// binding requirement and time.
+std::string per_bus_text(const engine::PerBusSummary& table);
+/// {command, mode: "per_bus", status, rows[] {bus, status, mu_star, largest_loss_mw, binding,
+/// simulations}, risk: null, risk_note, wall_seconds, base_mva, problem, version, warnings}.
+Json per_bus_json(const engine::PerBusSummary& table);
 /// The figure (SVG): the response of engine::critical_response, the thresholds the summary holds
 /// (every μ_i with `all_thresholds`, else the refined ones) and the --curve trade-off.
 std::string bisect_svg(const engine::Problem& pb, const engine::BisectOptions& options, const engine::BisectSummary& s,

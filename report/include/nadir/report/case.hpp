@@ -12,7 +12,8 @@ namespace nadir::report {
 std::string case_text(const engine::CaseSummary& c);
 /// The whole model (sim::to_json of the build), the step's stability and the case itself.
 Json case_json(const engine::CaseSummary& c);
-/// The warning when forward Euler is unstable at the step ("" when it is stable).
+/// The warning when forward Euler is unstable at the step, or stable but keeping under half of the
+/// slowest mode's decay per step (with the Δt that keeps 90 %); "" otherwise.
 std::string case_stability_warning(const engine::CaseSummary& c);
 
 }  // namespace nadir::report

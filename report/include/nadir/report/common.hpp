@@ -22,6 +22,8 @@
 #include <nlohmann/json.hpp>
 
 #include "nadir/engine/check.hpp"
+#include "nadir/engine/disturbance.hpp"
+#include "nadir/engine/metrics.hpp"
 #include "nadir/engine/problem.hpp"
 
 namespace nadir::report {
@@ -48,7 +50,22 @@ std::string binding_text(const engine::Problem& pb, const stl::Decision& d);
 Json problem_json(const engine::Problem& pb);
 /// Three lines without the last newline: case, Δt (and Euler stability) and horizon, spec.
 std::string problem_text(const engine::Problem& pb);
-/// "w i.i.d. uniform on [−1, 1] per hold interval of 0.005 s on all 9 buses" (or the file).
+/// "bus 5", "buses 1,3" or "all 9 buses": where the disturbance acts.
+std::string buses_text(const engine::Problem& pb);
+/// "w i.i.d. uniform on [−1, 1] per hold interval of 0.005 s on all 9 buses" (or the file, or the
+/// profile and its buses).
 std::string distribution_text(const engine::Problem& pb);
+/// disturbance {kind, deterministic, buses, mw_per_bus, max_imbalance_mw, max_imbalance_time,
+/// max_net_imbalance_mw}: the size of a disturbance in MW beside μ in p.u.
+Json disturbance_json(const engine::Problem& pb, const engine::DisturbanceSize& d);
+/// "disturbance at μ*: a sustained loss of 163.2 MW at bus 5" (no newline).
+std::string disturbance_text(const engine::Problem& pb, const engine::DisturbanceSize& d);
+/// metrics {dt, samples, rocof_definition, rocof_window_s, per_generator[] {bus, nadir_hz, t_nadir,
+/// zenith_hz, t_zenith, max_abs_rocof, t_max_abs_rocof, f_end_hz, max_abs_rocof_window,
+/// t_max_abs_rocof_window}}.
+Json metrics_json(const engine::Metrics& m);
+/// A table, one generator per row: nadir and its time, zenith, largest |RoCoF| (forward difference
+/// and rolling window), f at the end; then a line defining both RoCoFs.
+std::string metrics_text(const engine::Metrics& m);
 
 }  // namespace nadir::report

@@ -13,9 +13,11 @@ namespace nadir::report {
 
 /// "random scenario 3 (seed 1)", "profile step" or "scenario 3 of FILE": which disturbance.
 std::string disturbance_name(const engine::Problem& pb, long scenario);
-/// The human report: problem, disturbance and μ, verdict, sub-formulas, tightest point.
+/// The human report: problem, disturbance and μ (with its largest imbalance in MW), verdict,
+/// sub-formulas, tightest point, the frequency metrics per generator.
 std::string simulate_text(const engine::Problem& pb, long scenario, double mu, const engine::TrajectoryResult& tr);
-/// {command, status, problem, mu, mu_mw, scenario, rho, feasible, subformulas, tightest, samples}.
+/// {command, status, problem, mu, mu_mw, scenario, rho, feasible, subformulas, tightest, samples,
+/// disturbance, metrics} (disturbance_json, metrics_json of common.hpp).
 Json simulate_json(const engine::Problem& pb, long scenario, double mu, const engine::TrajectoryResult& tr);
 /// t, f_<bus>, rocof_<bus>, zmax, w_<bus> (w normalised; empty cells at the last sample).
 std::string trajectory_csv(const engine::Problem& pb, const engine::Trajectory& t);

@@ -40,10 +40,13 @@ struct DynamicData {
     std::optional<double> D_L;
     std::string origin;
   };
-  std::optional<std::string> name, description;
-  std::optional<double> f_s, recommended_dt;
+  std::optional<std::string> name, description, recommended_integrator;
+  std::optional<double> f_s, f_nominal, recommended_dt;
   std::optional<bool> governor;
   std::optional<double> H, D_G, T, R, D_L;  ///< "defaults": for every element not listed
+  /// "defaults": load damping per pu load (D_L = D_load·Pd/base_mva where no D_L is given) and
+  /// the floor of D_L at buses without a generator (DynamicDefaults::D_load, D_L_floor).
+  std::optional<double> D_load, D_L_floor;
   std::vector<Gen> generators;
   std::vector<BusData> buses;
   std::string source;
@@ -51,15 +54,26 @@ struct DynamicData {
 DynamicData read_sidecar(const std::string& path);
 DynamicData parse_sidecar(std::string_view text, const std::string& source);
 
-/// nadir's stated defaults for dynamic data nobody gave (Lee et al. 2019 values, docs/method.md §2).
+/// nadir's stated defaults for dynamic data nobody gave (a MATPOWER import). User cases are
+/// physical (docs/method.md §2, revised): f_s = f_nominal, droop on the machine base, load damping
+/// proportional to each bus's load (docs/case-format.md gives the sources).
 struct DynamicDefaults {
-  static constexpr double f_s = 10.0;             ///< Hz
+  /// Hz: Lee et al.'s scaling frequency, which the built-in ieee9 keeps; imports use f_nominal.
+  static constexpr double f_s = 10.0;
+  static constexpr double f_nominal = 50.0;       ///< Hz (a MATPOWER file does not state it)
   static constexpr double recommended_dt = 0.005; ///< s
   static constexpr double H_machine = 5.0;        ///< s on the machine base: H = 5·mbase/base_mva
-  static constexpr double D_G = 2.0;              ///< pu
-  static constexpr double T = 0.5;                ///< s
-  static constexpr double R = 0.05;               ///< pu (5 % droop)
-  static constexpr double D_L = 30.0;             ///< pu
+  /// pu on the case base: machine damping (damper windings, friction) is not modelled; the
+  /// frequency dependence of the bus's own load is added on top (D_L of the generator bus).
+  static constexpr double D_G = 0.0;
+  static constexpr double T = 0.5;                ///< s (Lee et al. 2019; TGOV1's T1 ≈ 0.5 s)
+  static constexpr double R_machine = 0.05;       ///< pu on the machine base: R = 0.05·base/mbase
+  /// Load damping, pu load change per pu frequency change (Kundur 1994, §11.1: typical values
+  /// 1–2 % per %; we take the low end): D_L = D_load · Pd/base_mva at every bus.
+  static constexpr double D_load = 1.0;
+  /// pu on the case base: the smallest D_L of a bus without a generator (no or negative load),
+  /// which keeps its angle dynamic (D_L > 0); docs/model.md shows how little μ* depends on it.
+  static constexpr double D_L_floor = 0.01;
 };
 
 /// Applies a sidecar to a network case. Values the sidecar gives override the case's. With

@@ -9,7 +9,7 @@
 // touches two buses), which keeps the structure for large cases too.
 //
 // Per sample k = 0 … N the simulator hands an observer (the STL monitor, in the engine) the
-// signals f_g (Hz) = 50 + y_g/(2π), rocof_g (Hz/s) = (f_g(k+1) − f_g(k))/Δt and zmax (rad) =
+// signals f_g (Hz) = f_nominal + y_g/(2π), rocof_g (Hz/s) = (f_g(k+1) − f_g(k))/Δt and zmax (rad) =
 // max_ℓ |z_ℓ(k)|. rocof at the last sample N, where f(N+1) does not exist, repeats the backward
 // difference (f(N) − f(N−1))/Δt (a documented decision; no preset looks at rocof there).
 // The observer may declare a lane decided; the lane then stops and the block is compacted.

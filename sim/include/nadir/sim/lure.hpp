@@ -31,6 +31,7 @@ struct LureModel {
   Eigen::VectorXd phi_star; ///< lines, equilibrium line angles φ* = Eᵀδ* (rad), all |φ*| < π/2
   double base_mva = 100.0;  ///< MVA base of the per-unit system (μ = 1 is base_mva MW per channel)
   double f_s = 10.0;        ///< per-unit scaling frequency (Hz), ω_s = 2π f_s (docs/method.md §2)
+  double f_nominal = 50.0;  ///< nominal frequency (Hz): the signal f = f_nominal + y/2π
   double recommended_dt = 0.005;  ///< the case's recommended Euler step (s)
   // Added by the model builder (model.hpp); hand-built models may leave them empty.
   Eigen::VectorXd delta_star;  ///< m + n, equilibrium bus angles δ* [G; L] (rad, reference 0)

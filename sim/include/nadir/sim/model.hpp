@@ -52,7 +52,7 @@ struct ModelBuild {
   Eigen::VectorXd V;                  ///< m + n, voltage magnitudes used, pu
   // model-unit parameters (docs/method.md §1), G-buses then L-buses
   Eigen::VectorXd M;                  ///< m, inertia 2H/ω_s (aggregated per bus)
-  Eigen::VectorXd D_G;                ///< m, damping D_G/ω_s
+  Eigen::VectorXd D_G;                ///< m, damping (Σ D_G + the bus's D_L)/ω_s
   Eigen::VectorXd T;                  ///< m, governor time constant, s (empty without governor)
   Eigen::VectorXd R_inv;              ///< m, 1/R(model) = 1/(R ω_s) (empty without governor)
   Eigen::VectorXd D_L;                ///< n, load damping D_L/ω_s

@@ -6,6 +6,12 @@
 //
 //   M = 2H/ω_s,   D_G(model) = D_G/ω_s,   D_L(model) = D_L/ω_s,   R(model) = R·ω_s,   T as is.
 //
+// Every case has a nominal frequency f_nominal (Hz): the frequency signals are
+// f = f_nominal + y/2π with y the speed deviation in rad/s. The scaling frequency f_s is the
+// per-unit system's: a physically scaled case has f_s = f_nominal; the built-in ieee9 keeps
+// f_s = 10 Hz (Lee et al. 2019, the paper's set-up), and since M, D and 1/R all scale with 1/ω_s
+// its Hz deviations are f_s/f_nominal of a physical system's (scaling_note says so).
+//
 // A case is plain data. It is read from JSON (case_io.hpp), imported from MATPOWER
 // (matpower.hpp) or taken from the built-ins, changed by apply_setting (the `--set NAME=VALUE`
 // of every command), checked by validate_case, and turned into the Lur'e model by build_model
@@ -40,8 +46,9 @@ struct Bus {
   double Bs = 0.0;              ///< shunt susceptance, MVAr at |V| = 1 (AC power flow only)
   double Vm = 1.0;              ///< voltage magnitude, pu: initial guess of the AC power flow
   double Va = 0.0;              ///< voltage angle, degrees: initial guess of the AC power flow
-  double D_L = 0.0;             ///< load damping, pu power per pu frequency (model D_L/ω_s);
-                                ///< used at L-buses (no generator), where it must be > 0
+  double D_L = 0.0;             ///< load damping, pu power per pu frequency (model D_L/ω_s):
+                                ///< > 0 at a bus without a generator; ≥ 0 at a generator bus,
+                                ///< where the model adds it to the machines' D_G
   std::string origin;           ///< where it was read ("case9.m:33", "x.json: /buses/4"); not data
   friend bool operator==(const Bus& a, const Bus& b) {
     return a.id == b.id && a.type == b.type && a.Pd == b.Pd && a.Qd == b.Qd && a.Gs == b.Gs &&
@@ -108,7 +115,11 @@ struct Case {
   double base_mva = 100.0;          ///< MVA base; μ = 1 means base_mva MW on one channel
   double f_s = 10.0;                ///< per-unit scaling frequency, Hz (ω_s = 2π f_s)
   double f_nominal = 50.0; ///< nominal frequency, Hz
-  double recommended_dt = 0.005;    ///< recommended forward-Euler step, s
+  double recommended_dt = 0.005;    ///< recommended step Δt, s (of recommended_integrator)
+  /// The integrator this case is meant to be simulated with when none is named ("euler", the
+  /// paper's; "cvode" for a physical case whose stiff load-bus modes need Euler steps of
+  /// microseconds; the engine checks the name).
+  std::string recommended_integrator = "euler";
   bool governor = true;             ///< network cases: turbine-governor states p (docs/method.md §1)
   std::vector<Bus> buses;           ///< network cases
   std::vector<Generator> generators;///< network cases, in-service only, table order
@@ -122,7 +133,9 @@ struct Case {
   /// Equality of the data (name … smib); source, warnings and element origins are ignored.
   friend bool operator==(const Case& a, const Case& b) {
     return a.name == b.name && a.description == b.description && a.kind == b.kind &&
-           a.base_mva == b.base_mva && a.f_s == b.f_s && a.recommended_dt == b.recommended_dt &&
+           a.base_mva == b.base_mva && a.f_s == b.f_s &&
+           a.f_nominal == b.f_nominal && a.recommended_dt == b.recommended_dt &&
+           a.recommended_integrator == b.recommended_integrator &&
            a.governor == b.governor && a.buses == b.buses && a.generators == b.generators &&
            a.lines == b.lines && a.smib == b.smib;
   }
@@ -136,9 +149,15 @@ struct Case {
 /// unique bus ids, exactly one reference bus, lines between two distinct existing buses with
 /// x ≠ 0 and τ > 0, at least one generator on an existing bus, H > 0, D_G ≥ 0, T > 0, R > 0,
 /// D_L > 0 at every bus without a generator, a connected network (no island), every number
-/// finite, base_mva, f_s, recommended_dt > 0. Appends non-fatal remarks (negative reactance,
+/// finite, base_mva, f_s, f_nominal, recommended_dt > 0. Appends non-fatal remarks (negative reactance,
 /// phase shifts) to `warnings` if given.
 void validate_case(const Case& c, std::vector<std::string>* warnings = nullptr);
+
+/// The one plain line every report of a network case with f_s ≠ f_nominal prints, e.g. "model
+/// scaling f_s = 10 Hz, as Lee et al. 2019: Hz deviations are f_s/f_nominal = 0.2 of a physical
+/// system's"; empty for a physically scaled case (f_s = f_nominal) and for SMIB cases (model
+/// units, f_s unused).
+std::string scaling_note(const Case& c);
 
 /// Names accepted by apply_setting for this case kind, with a one-line description each.
 struct SettingInfo {
@@ -148,13 +167,16 @@ struct SettingInfo {
 std::vector<SettingInfo> setting_names(CaseKind kind);
 
 /// `--set NAME=VALUE`: changes one parameter of the case. Network cases:
-///   f_s (Hz), base_mva (re-expresses every per-unit quantity on the new base: same physics),
+///   f_s (Hz), f_nominal (Hz; a physically scaled case, f_s = f_nominal, keeps f_s = f_nominal),
+///   base_mva (re-expresses every per-unit quantity on the new base: same physics),
 ///   load_scale (Pd, Qd of every bus and Pg of every generator × value: generation rescaled to
 ///   balance), inertia_scale (every H ×), damping_scale (every D_G and D_L ×), droop (every R =),
-///   governor_T (every T =), H, D_G (every generator =), D_L (every bus =), and per element
+///   governor_T (every T =), H, D_G (every generator =), D_L (every bus without a generator =),
+///   and per element
 ///   H@BUS, D_G@BUS, T@BUS, R@BUS, Pg@BUS (MW) for the generator at bus BUS, D_L@BUS, Pd@BUS,
 ///   Qd@BUS for bus BUS.
-/// SMIB: M, D, p, phi, inertia_scale (M ×), damping_scale (D ×), load_scale (p ×), base_mva.
+/// SMIB: M, D, p, phi, inertia_scale (M ×), damping_scale (D ×), load_scale (p ×), base_mva,
+/// f_nominal.
 /// An unknown name throws InputError listing the valid names; a value outside the parameter's
 /// domain (e.g. H ≤ 0) throws InputError naming the rule.
 void apply_setting(Case& c, std::string_view name, double value);

@@ -21,7 +21,23 @@ struct EulerStability {
   bool structural_zero_excluded = false;   ///< A·[1;0;1;0] = 0 was detected and one λ ≈ 0 dropped
   double excluded_eigenvalue_abs = 0.0;    ///< |λ| of the dropped eigenvalue (rounding level)
   double continuous_abscissa = 0.0;        ///< max Re λ over the kept eigenvalues (< 0: A stable)
+
+  // How well Euler reproduces the slowest-decaying mode (the λ attaining continuous_abscissa):
+  // per step the exact solution decays by e^{Re λ·Δt}, Euler by |1 + λΔt|. decay_fraction is
+  // ln|1 + λΔt| / (Re λ·Δt), the share of the true decay rate Euler keeps: 1 exact, < 1 too little
+  // damping (Euler's error on an oscillatory mode), ≤ 0 no decay at all, > 1 over-damped (a real
+  // mode). NaN when A has no mode with Re λ < 0.
+  std::complex<double> slowest_eigenvalue;
+  double euler_step_decay = 0.0;   ///< |1 + λΔt| of that mode
+  double exact_step_decay = 0.0;   ///< e^{Re λ·Δt}
+  double decay_fraction = 0.0;
+  /// The largest Δt ≤ dt at which decay_fraction ≥ 0.9 (dt itself when it already is; found by
+  /// bisection on the closed form above, to 1e-3 relative).
+  double dt_for_90_percent = 0.0;
 };
+
+/// decay_fraction of one eigenvalue at step dt (see EulerStability).
+double euler_decay_fraction(std::complex<double> lambda, double dt);
 
 /// Eigenvalues of A (dense), structural zero detected from the model's layout and excluded.
 /// InputError if dt is not a positive finite number.

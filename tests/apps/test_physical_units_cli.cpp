@@ -1,0 +1,152 @@
+// The engineer's questions end to end (issue "physical units"): deterministic disturbances in
+// `bisect` (no risk statement, and the output says why), the per-bus table of the largest
+// sustained loss, the disturbance in MW, the per-generator frequency metrics, and the warnings
+// of an inaccurate or process-changing Δt.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
+
+namespace {
+
+using nadir::testing::run_nadir;
+using nlohmann::json;
+
+// ieee9 over 60 s: every uk requirement but the recovery band and the angle limit is inside it.
+const std::string kIeee9 = "--case ieee9 --horizon 60";
+
+TEST(DeterministicBisect, StepAtOneBusGivesMuWithoutRiskAndSaysWhy) {
+  const auto r = run_nadir("bisect " + kIeee9 + " --profile step --buses 5 --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_TRUE(j["risk"].is_null());
+  EXPECT_NE(j["risk_note"].get<std::string>().find("no risk statement"), std::string::npos);
+  const double mu = j["mu_star"];
+  EXPECT_GT(mu, 0.0);
+  const json& d = j["disturbance"];
+  EXPECT_TRUE(d["deterministic"].get<bool>());
+  EXPECT_EQ(d["buses"], json::array({5}));
+  EXPECT_DOUBLE_EQ(d["mw_per_bus"].get<double>(), mu * 100.0);
+  // A step on one bus: the total imbalance is that bus's loss, from t = 0.
+  EXPECT_DOUBLE_EQ(d["max_imbalance_mw"].get<double>(), mu * 100.0);
+  EXPECT_EQ(d["max_imbalance_time"].get<double>(), 0.0);
+  // Metrics of the response at μ*: one row per generator, the nadir below 50 Hz after a loss.
+  const json& m = j["metrics"];
+  EXPECT_EQ(m["rocof_window_s"], 0.5);
+  ASSERT_EQ(m["per_generator"].size(), 3u);
+  for (const auto& g : m["per_generator"]) {
+    EXPECT_LT(g["nadir_hz"].get<double>(), 50.0);
+    EXPECT_LE(g["nadir_hz"].get<double>(), g["f_end_hz"].get<double>());
+    EXPECT_GE(g["zenith_hz"].get<double>(), g["f_end_hz"].get<double>());
+    EXPECT_GT(g["max_abs_rocof"].get<double>(), 0.0);
+    // The 500 ms rolling RoCoF averages the first swing: never above the 5 ms forward difference.
+    EXPECT_GT(g["max_abs_rocof_window"].get<double>(), 0.0);
+    EXPECT_LE(g["max_abs_rocof_window"].get<double>(), g["max_abs_rocof"].get<double>() + 1e-12);
+  }
+  // The human summary states the loss in MW and why there is no risk statement.
+  const auto t = run_nadir("bisect " + kIeee9 + " --profile step --buses 5");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("a sustained loss of"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("no risk statement: deterministic disturbance"), std::string::npos) << t.out;
+  EXPECT_EQ(t.out.find("critical scenario"), std::string::npos) << t.out;
+}
+
+// The windowed RoCoF of the metrics is the STL language's rocof_window(f, 500ms): a spec whose
+// robustness is minus its largest absolute value over the run and the generators is an
+// independent evaluation of the same number (the monitor, not the metrics' ring).
+TEST(Metrics, WindowedRocofIsTheStlRocofWindow) {
+  const auto spec = nadir::testing::temp_path("rw.stl");
+  std::ofstream(spec) << "spec := always[0s, 20s] (abs(rocof_window(f, 500ms)) <= 0)\n";
+  const auto r = run_nadir("simulate --case ieee9 --profile step --buses 5 --mu 1 --horizon 20 --spec " +
+                           spec.string() + " --json -");
+  std::filesystem::remove(spec);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  double largest = 0.0;
+  for (const auto& g : j["metrics"]["per_generator"])
+    largest = std::max(largest, g["max_abs_rocof_window"].get<double>());
+  EXPECT_GT(largest, 0.01);
+  EXPECT_NEAR(-j["rho"].get<double>(), largest, 1e-12 * largest);
+}
+
+TEST(DeterministicBisect, AProfileFileEqualToTheStepGivesTheSameMu) {
+  const auto step = run_nadir("bisect " + kIeee9 + " --profile step --buses 7 --json -");
+  ASSERT_EQ(step.code, 0) << step.err;
+  const auto p = nadir::testing::temp_path("step7.csv");
+  std::ofstream(p) << "t,7\n0,-1\n";
+  const auto file = run_nadir("bisect " + kIeee9 + " --profile " + p.string() + " --json -");
+  std::filesystem::remove(p);
+  ASSERT_EQ(file.code, 0) << file.err;
+  EXPECT_EQ(json::parse(file.out)["mu_star"], json::parse(step.out)["mu_star"]);
+  EXPECT_TRUE(json::parse(file.out)["risk"].is_null());
+}
+
+TEST(DeterministicBisect, Scenario2FamilyCarriesTheRiskBound) {
+  const auto r = run_nadir("bisect " + kIeee9 + " --profile scenario2 --scenarios 20 --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["Q"], 20);
+  ASSERT_TRUE(j["risk"].is_object());
+  EXPECT_GT(j["risk"]["eps_nonconvex"].get<double>(), 0.0);
+  EXPECT_FALSE(j["disturbance"]["deterministic"].get<bool>());
+  EXPECT_NE(j["risk"]["assumption"].get<std::string>().find("Scenario 2"), std::string::npos);
+}
+
+TEST(DeterministicBisect, ValidationOfADeterministicProfileIsAUsageError) {
+  const auto r = run_nadir("bisect " + kIeee9 + " --profile step --buses 5 --validate 10");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("no distribution"), std::string::npos) << r.err;
+}
+
+TEST(PerBus, TableRowsAreTheStepBisectionOfEachBus) {
+  const auto r = run_nadir("bisect " + kIeee9 + " --per-bus --buses 5,7 --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["mode"], "per_bus");
+  EXPECT_TRUE(j["risk"].is_null());
+  ASSERT_EQ(j["rows"].size(), 2u);
+  for (const auto& row : j["rows"]) {
+    const int bus = row["bus"];
+    const auto one = run_nadir("bisect " + kIeee9 + " --profile step --buses " + std::to_string(bus) + " --json -");
+    ASSERT_EQ(one.code, 0) << one.err;
+    const json o = json::parse(one.out);
+    EXPECT_EQ(row["mu_star"], o["mu_star"]) << bus;
+    EXPECT_DOUBLE_EQ(row["largest_loss_mw"].get<double>(), o["mu_star"].get<double>() * 100.0) << bus;
+    EXPECT_EQ(row["binding"]["subformula"], o["binding"]["subformula"]) << bus;
+  }
+  const auto t = run_nadir("bisect " + kIeee9 + " --per-bus --buses 5,7");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("largest loss (MW)"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("binding requirement, time"), std::string::npos) << t.out;
+}
+
+TEST(Discretisation, InaccurateEulerStepIsWarnedWithTheStepForNinetyPercent) {
+  // ieee9 at the paper's 5 ms keeps 88 % of its slowest mode's decay (no warning); smib at
+  // Δt = 1 s (stable below 1.55 s) keeps 46 %: the warning names the Δt that keeps 90 %.
+  const auto ok = run_nadir("case --case ieee9");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(ok.out.find("slowest-decaying mode"), std::string::npos) << ok.out;
+  EXPECT_EQ(ok.err.find("stable but not accurate"), std::string::npos) << ok.err;
+  const auto bad = run_nadir("case --case smib --dt 1");
+  ASSERT_EQ(bad.code, 0) << bad.err;
+  EXPECT_NE(bad.err.find("stable but not accurate"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("keeps 90 %"), std::string::npos) << bad.err;
+}
+
+TEST(Discretisation, DtOtherThanRecommendedWithoutHoldIsWarned) {
+  const auto r = run_nadir("simulate --case ieee9 --mu 0.1 --horizon 1 --dt 0.001");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("a different disturbance process"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--hold 0.005"), std::string::npos) << r.err;
+  const auto h = run_nadir("simulate --case ieee9 --mu 0.1 --horizon 1 --dt 0.001 --hold 0.005");
+  ASSERT_EQ(h.code, 0) << h.err;
+  EXPECT_EQ(h.err.find("a different disturbance process"), std::string::npos) << h.err;
+}
+
+}  // namespace
