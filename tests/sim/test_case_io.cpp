@@ -109,7 +109,9 @@ TEST(JsonCase, BuiltinIeee9CarriesTheMatpowerCase9NetworkNumbers) {
     EXPECT_EQ(a.Qd, b.Qd);
     EXPECT_EQ(a.Vm, b.Vm);
     EXPECT_EQ(a.Va, b.Va);
-    EXPECT_EQ(a.D_L, b.D_L);  // 30 at L-buses: the default is Lee et al.'s value too
+    // D_L is dynamic data, not network data: the built-in keeps Lee et al.'s 30 at every L-bus,
+    // an import gets the physical default (load damping in proportion to the bus's load;
+    // tests/sim/test_nominal_frequency.cpp).
   }
   for (std::size_t k = 0; k < ours.generators.size(); ++k) {
     const Generator &a = ours.generators[k], &b = mp.generators[k];
