@@ -109,7 +109,8 @@ Json case_json(const engine::CaseSummary& cs) {
   j["limiting_eigenvalue"] = {st.dt_eigenvalue.real(), st.dt_eigenvalue.imag()};
   j["structural_zero_excluded"] = st.structural_zero_excluded;
   j["euler_slowest_mode"] = {{"eigenvalue", {st.slowest_eigenvalue.real(), st.slowest_eigenvalue.imag()}},
-                             {"decay_fraction", json_number(st.decay_fraction)},
+                             // Only a stable step has a decay fraction (unstable: |1 + λΔt| > 1).
+                             {"decay_fraction", st.stable ? json_number(st.decay_fraction) : Json(nullptr)},
                              {"dt_for_90_percent", json_number(st.dt_for_90_percent)}};
   j["case"] = sim::to_json(cs.kase);
   if (!cs.kase.imported.empty()) {

@@ -79,7 +79,7 @@ Json problem_json(const engine::Problem& pb) {
   j["euler_spectral_radius"] = pb.stability.spectral_radius;
   j["max_stable_dt"] = pb.stability.max_stable_dt;
   j["euler_slowest_mode"] = {{"eigenvalue", {pb.stability.slowest_eigenvalue.real(), pb.stability.slowest_eigenvalue.imag()}},
-                             {"decay_fraction", json_number(pb.stability.decay_fraction)},
+                             {"decay_fraction", pb.stability.stable ? json_number(pb.stability.decay_fraction) : Json(nullptr)},
                              {"dt_for_90_percent", json_number(pb.stability.dt_for_90_percent)}};
   j["spec"] = pb.spec_label;
   j["eps"] = pb.options.eps;
