@@ -80,9 +80,12 @@ TEST(NominalFrequency, DefaultSpecIsThePresetWrittenForTheCasesNominalFrequency)
   // Whatever preset a frequency maps to is written for it; a frequency no preset serves is an
   // input error listing the presets and their frequencies.
   for (const auto& name : stl::preset_names()) {
-    const stl::Param* f = stl::load_spec(name).find_param("F_ref");
+    const stl::Spec spec = stl::load_spec(name);  // keep it alive: find_param points into it
+    const stl::Param* f = spec.find_param("F_ref");
     if (!f) continue;
-    EXPECT_EQ(stl::load_spec(default_spec_name(f->value)).find_param("F_ref")->value, f->value);
+    const stl::Spec chosen = stl::load_spec(default_spec_name(f->value));
+    ASSERT_NE(chosen.find_param("F_ref"), nullptr) << name;
+    EXPECT_EQ(chosen.find_param("F_ref")->value, f->value) << name;
   }
   nadir::testing::expect_error_containing<InputError>([] { (void)default_spec_name(55.0); },
                                                       {"55 Hz", "uk (50 Hz)", "--spec FILE"});
