@@ -557,7 +557,8 @@ TEST(PsseDyr, MachineInertiaAndDampingAreConvertedFromMachineBaseToTheSystemBase
   EXPECT_EQ(g2.H, 3.0);
   EXPECT_EQ(g2.D_G, 1.0);
   EXPECT_EQ(g2.T, DynamicDefaults::T);
-  EXPECT_EQ(g2.R, DynamicDefaults::R);
+  // nadir's 5 % droop on the machine base (MBASE 100 MVA = the system base here).
+  EXPECT_DOUBLE_EQ(g2.R, DynamicDefaults::R_machine * c.base_mva / g2.mbase);
   const std::string w = all_warnings(c);
   EXPECT_NE(w.find("not in t.dyr"), std::string::npos) << w;
   EXPECT_NE(w.find("T = 0.5 s for the generator at bus 2"), std::string::npos) << w;
