@@ -2,7 +2,7 @@
 // An independent evaluation of the ORIGINAL swing + governor equations of docs/method.md §1, written
 // line by line from the case data (no incidence matrix, no Lur'e matrices), for the model tests:
 //
-//   M δ̈_G + D_G δ̇_G + (flows out of G-buses) = p
+//   M δ̈_G + (D_G + D_L) δ̇_G + (flows out of G-buses) = p   (D_L: the bus's own load damping)
 //   D_L δ̇_L + (flows out of L-buses) = P_L + u_L
 //   T ṗ + p + R⁻¹ δ̇_G = P_G + u_G
 //
@@ -58,7 +58,9 @@ struct OriginalEquations {
     for (const auto& bus : c.buses) {
       const int k = pos.at(bus.id);
       P[k] -= bus.Pd / c.base_mva;
+      // A generator bus's own load damping adds to its machines' D_G (docs/method.md §2).
       if (k >= m) DL[k - m] = bus.D_L / ws;
+      else D[k] += bus.D_L / ws;
       if (bus.type == BusType::Ref) ref = k;
     }
     double others = 0.0;

@@ -208,8 +208,11 @@ TEST(Ieee39, IsThePhysicalSixtyHertzReferenceCase) {
 // so ω = ω_s·Σu / (ΣD + Σ1/R) (D_G including the load damping of generator buses), i.e.
 //   Δf = f_s·Σu / (ΣD + Σ1/R) Hz:
 // with f_s = f_nominal this is the textbook Δf/f_nominal = ΔP/(D + 1/R) (Kundur 1994, §11.1).
-// CVODE at rtol 1e-10 after 300 s (the slowest mode decays with Re λ ≈ −0.1 s⁻¹ or faster, so
-// its remainder is below e^-30 of the initial transient): agreement to 1e-7 Hz.
+// CVODE at rtol 1e-10 after 1000 s. The slowest mode is an electromechanical swing that ieee39
+// (no machine damping, D_G = 0) barely damps: λ = −0.01506 ± 17.74i s⁻¹ (`nadir case --case
+// ieee39 --json -`, euler_slowest_mode), a 2.8 Hz ring with a 66 s time constant. Its amplitude
+// is about 0.01 Hz after the step (1e-4 Hz was left at 300 s), so at 1000 s it is about
+// 0.01·e^(−15.06) = 3e-9 Hz: agreement to 1e-7 Hz.
 TEST(Ieee39, SustainedStepSettlesAtTheClosedFormFrequency) {
   const Case c = builtin_case("ieee39");
   const ModelBuild b = build_model(c);
@@ -224,8 +227,8 @@ TEST(Ieee39, SustainedStepSettlesAtTheClosedFormFrequency) {
   co.rtol = 1e-10;
   co.atol = 1e-12;
   CvodeIntegrator integ(md, co);
-  const double dt = 0.5;
-  const long N = 600;
+  const double dt = 1.0;
+  const long N = 1000;
   std::vector<double> w(static_cast<std::size_t>(N) * md.channels(), 0.0);
   int ch = -1;
   for (int l = 0; l < md.n; ++l)

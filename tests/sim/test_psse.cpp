@@ -187,7 +187,7 @@ TEST(PsseRaw, ReadsTheCaseIdentificationBusesLoadsGeneratorsBranchesAndTransform
   EXPECT_EQ(counted(c, "bus")->read, 3);
   // No DYR: every machine gets nadir's stated defaults, warned about by name.
   const std::string w = all_warnings(c);
-  EXPECT_NE(w.find("H = per element"), std::string::npos) << w;
+  EXPECT_NE(w.find("H per element, s (5 s on the machine base"), std::string::npos) << w;
   EXPECT_EQ(c.generators[0].H, 5.0 * 200.0 / 100.0);  // 5 s on MBASE
   EXPECT_EQ(c.generators[1].H, 5.0);
   const ModelBuild b = build_model(c);
