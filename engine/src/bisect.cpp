@@ -604,11 +604,15 @@ BisectSummary bisect(const Problem& problem, const BisectOptions& options, const
     vchecker = std::make_unique<Checker>(problem.build.model, *problem.program, *vsrc, problem.check);
   }
   BisectSummary s = bisect(*checker, problem.Q, options, vchecker.get(), stop, progress);
-  if (s.status == BisectStatus::kOk && s.critical_scenario >= 0) {
-    s.disturbance = disturbance_size(problem, s.critical_scenario, s.mu_star);
-    s.metrics = simulate_metrics(*checker, sim::LaneJob{s.critical_scenario, s.mu_star});
-  }
+  describe_critical_scenario(problem, s);
   return s;
+}
+
+void describe_critical_scenario(const Problem& problem, BisectSummary& s) {
+  if (s.status != BisectStatus::kOk || s.critical_scenario < 0) return;
+  const auto checker = problem.make_checker();
+  s.disturbance = disturbance_size(problem, s.critical_scenario, s.mu_star);
+  s.metrics = simulate_metrics(*checker, sim::LaneJob{s.critical_scenario, s.mu_star});
 }
 
 CriticalResponse critical_response(const Problem& problem, const BisectSummary& s, const BisectOptions& options) {

@@ -243,6 +243,7 @@ BisectSummary merge_bisect_shards(const Problem& problem, const BisectOptions& o
   s.refinement_levels += levels;
   s.simulations += simulations;
   s.scenario_steps += steps;
+  describe_critical_scenario(problem, s);  // in the whole problem's numbering, as bisect does
   return s;
 }
 

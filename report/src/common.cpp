@@ -187,7 +187,8 @@ std::string disturbance_text(const engine::Problem& pb, const engine::Disturbanc
   if (step)
     s << "disturbance at μ*: a sustained loss of " << d.mw_per_bus << " MW at " << buses_text(pb);
   else
-    s << "disturbance at μ*: up to " << d.mw_per_bus << " MW at each of " << buses_text(pb);
+    s << "disturbance at μ*: up to " << d.mw_per_bus << " MW at "
+      << (d.buses.size() > 1 ? "each of " : "") << buses_text(pb);
   if (d.buses.size() > 1 || !step)
     s << "; largest total imbalance Σ|u| = " << d.max_imbalance_mw << " MW (t = "
       << d.max_imbalance_time << " s), largest net imbalance |Σu| = " << d.max_net_imbalance_mw

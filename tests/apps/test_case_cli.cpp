@@ -115,7 +115,8 @@ TEST(CaseCli, MatpowerImportWarnsAboutEveryDefault) {
   const std::string p = nadir::test::matpower_case("case14.m");
   const CliRun r = nadir("case --case " + p);
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* q : {"H = ", "D_G = ", "T = ", "R = ", "D_L = ", "f_s = "})
+  // D_L follows each bus's load (1 % per %), so it is listed per element with its values.
+  for (const char* q : {"H = ", "D_G = ", "T = ", "R = ", "D_L per element", "f_nominal = ", "f_s = "})
     EXPECT_NE(r.err.find(q), std::string::npos) << q << "\n" << r.err;
 }
 

@@ -143,7 +143,7 @@ struct BisectSummary {
   long long full_pass_steps = 0;   ///< Q · N: what one pass of every scenario to the end costs
   double wall_seconds = 0.0;       ///< of the whole bisection (audit and validation included)
   /// The critical scenario at μ* in MW and its frequency metrics (nadir, zenith, RoCoF, f at the
-  /// end, per generator); filled by bisect(Problem, …) when status is kOk, empty otherwise.
+  /// end, per generator); filled by describe_critical_scenario when status is kOk, empty otherwise.
   std::optional<DisturbanceSize> disturbance;
   std::optional<Metrics> metrics;
 };
@@ -176,6 +176,11 @@ BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& option
 BisectSummary bisect(const Problem& problem, const BisectOptions& options,
                      const std::atomic<bool>* stop = nullptr,
                      const std::function<void(long done, long total, double mu_hat)>& progress = {});
+
+/// Fills s.disturbance (MW) and s.metrics (per-generator frequency metrics) from the critical
+/// scenario of `problem` at s.mu_star, with one more simulation to the end; leaves them empty
+/// unless s.status is kOk with a critical scenario. bisect(Problem, …) and the shard merge call it.
+void describe_critical_scenario(const Problem& problem, BisectSummary& s);
 
 /// What a figure of a bisection shows: the critical scenario at μ*; without one (infeasible at
 /// μ = 0, not binding) scenario 0 at μ = 0 or at μ_max. Simulated again, to the end.
