@@ -72,7 +72,7 @@ struct DynamicDefaults {
   /// 1–2 % per %; we take the low end): D_L = D_load · Pd/base_mva at every bus.
   static constexpr double D_load = 1.0;
   /// pu on the case base: the smallest D_L of a bus without a generator (no or negative load),
-  /// which keeps its angle dynamic (D_L > 0); docs/model.md shows how little μ* depends on it.
+  /// which keeps its angle dynamic (D_L > 0); docs/model.md measures what it does to the stiffness.
   static constexpr double D_L_floor = 0.01;
 };
 
