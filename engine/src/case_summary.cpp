@@ -8,6 +8,10 @@
 
 namespace nadir::engine {
 
+std::string auto_integrator_name(const sim::EulerStability& st) {
+  return st.stable && std::isfinite(st.decay_fraction) && st.decay_fraction >= 0.5 ? "euler" : "cvode";
+}
+
 sim::Case load_case(const CaseOptions& options) {
   sim::Case c = sim::load_case(options.case_name, options.sidecar);
   for (const auto& s : options.settings) sim::apply_setting(c, s);
@@ -31,6 +35,8 @@ CaseSummary summarise_case(sim::Case kase, const CaseOptions& options) {
   }
   out.dt = options.dt > 0.0 ? options.dt : kase.recommended_dt;
   out.stability = sim::euler_stability(out.build.model, out.dt);
+  out.recommended_integrator = kase.recommended_integrator == "auto" ? auto_integrator_name(out.stability)
+                                                                     : kase.recommended_integrator;
   out.kase = std::move(kase);
   return out;
 }

@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "nadir/engine/case_summary.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/sim/case_io.hpp"
 #include "nadir/sim/profile_file.hpp"
@@ -135,7 +136,17 @@ std::string default_spec_name(const ProblemOptions& options) {
 }
 
 Integrator recommended_integrator(const ProblemOptions& options) {
-  const sim::Case kase = sim::load_case(options.case_name, options.sidecar);
+  sim::Case kase = sim::load_case(options.case_name, options.sidecar);
+  if (kase.recommended_integrator == "auto") {
+    // Decided on the model the problem will have: the case settings applied (the spec's
+    // parameters are not case settings), at the problem's step.
+    const stl::Spec probe = stl::load_spec(options.spec.empty() ? default_spec_name(options) : options.spec);
+    for (const auto& [name, value] : options.settings)
+      if (!probe.find_param(name)) sim::apply_setting(kase, name, value);
+    const sim::ModelBuild b = sim::build_model(kase);
+    const double dt = options.dt > 0.0 ? options.dt : kase.recommended_dt;
+    return integrator_from_string(auto_integrator_name(sim::euler_stability(b.model, dt)));
+  }
   try {
     return integrator_from_string(kase.recommended_integrator);
   } catch (const InputError& e) {
@@ -195,6 +206,18 @@ Problem make_problem(const ProblemOptions& options) {
 
   pb.dt = options.dt > 0.0 ? options.dt : pb.kase.recommended_dt;
   pb.stability = sim::euler_stability(md, pb.dt);
+  if (pb.kase.recommended_integrator == "auto") {
+    std::ostringstream s;
+    s.precision(3);
+    s << "this case states no recommended integrator: at dt = " << pb.dt << " s nadir recommends "
+      << auto_integrator_name(pb.stability) << ", since forward Euler there is ";
+    if (!pb.stability.stable) s << "unstable (largest stable step " << pb.stability.max_stable_dt << " s)";
+    else if (!(pb.stability.decay_fraction >= 0.5)) s << "stable but keeps only " << 100.0 * pb.stability.decay_fraction
+                                                  << " % of its slowest mode's decay per step";
+    else s << "stable and keeps " << 100.0 * pb.stability.decay_fraction << " % of its slowest mode's decay per step";
+    s << " (--integrator chooses another)";
+    pb.notes.push_back(s.str());
+  }
   if (options.integrator == Integrator::kEuler && pb.stability.stable &&
       pb.stability.decay_fraction < 0.5)
     pb.warnings.push_back(euler_decay_warning(pb.stability));

@@ -80,6 +80,12 @@ std::string case_text(const engine::CaseSummary& cs) {
       << (st.stable ? " (stable)" : " (UNSTABLE)") << ", largest stable dt " << fmt("%.6g", st.max_stable_dt)
       << " s (eigenvalue " << complex_text(st.dt_eigenvalue) << ")\n";
   if (st.stable && std::isfinite(st.decay_fraction)) out << "  " << engine::euler_decay_text(st) << "\n";
+  if (c.kind == sim::CaseKind::Network)
+    out << "  recommended: dt " << c.recommended_dt << " s, integrator " << cs.recommended_integrator
+        << (c.recommended_integrator == "auto" ? " (the case states none: Euler if it is stable and keeps half of "
+                                                 "the slowest mode's decay per step at dt, else CVODE)"
+                                               : "")
+        << "\n";
   return out.str();
 }
 
@@ -93,7 +99,11 @@ std::string case_stability_warning(const engine::CaseSummary& cs) {
   std::ostringstream out;
   out << "forward Euler with dt = " << cs.dt << " s is unstable (spectral radius " << fmt("%.4f", st.spectral_radius)
       << " >= 1); the largest stable dt is " << fmt("%.6g", st.max_stable_dt)
-      << " s; simulation commands refuse this step unless overridden";
+      << " s; "
+      << (cs.recommended_integrator == "cvode"
+              ? "the case's recommended integrator is cvode, which simulation commands use unless "
+                "--integrator euler is given (then they refuse this step unless overridden)"
+              : "simulation commands refuse this step unless overridden");
   return out.str();
 }
 
@@ -103,6 +113,7 @@ Json case_json(const engine::CaseSummary& cs) {
   j["f_nominal"] = cs.kase.f_nominal;  // Hz: f = f_nominal + Δω/2π
   j["f_s"] = cs.kase.f_s;              // Hz: the per-unit scaling ω_s = 2π·f_s
   j["dt"] = cs.dt;
+  j["recommended_integrator"] = cs.recommended_integrator;  // "auto" resolved at dt
   j["euler_spectral_radius"] = st.spectral_radius;
   j["euler_stable"] = st.stable;
   j["max_stable_dt"] = st.max_stable_dt;

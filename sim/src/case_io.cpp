@@ -532,7 +532,14 @@ void apply_dynamic_data(Case& c, const DynamicData& d, bool fill_missing) {
     scalar_defaults.push_back("f_s = f_nominal = " + num(c.f_s) +
                               " Hz (physical per-unit scaling, omega_s = 2 pi f_nominal)");
   }
-  if (d.recommended_integrator) c.recommended_integrator = *d.recommended_integrator;
+  if (d.recommended_integrator) {
+    c.recommended_integrator = *d.recommended_integrator;
+  } else if (fill_missing) {
+    // Physical scaling makes most imports stiff (docs/model.md): the choice is the model's.
+    c.recommended_integrator = "auto";
+    scalar_defaults.push_back("recommended_integrator = auto (forward Euler where it is stable and keeps "
+                              "half of the slowest mode's decay per step at the step used, else CVODE)");
+  }
   if (d.recommended_dt) c.recommended_dt = *d.recommended_dt;
   else if (fill_missing && std::isnan(c.recommended_dt)) {
     c.recommended_dt = DynamicDefaults::recommended_dt;

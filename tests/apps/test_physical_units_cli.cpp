@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
+#include "test_data.hpp"
 
 namespace {
 
@@ -147,6 +148,35 @@ TEST(Discretisation, DtOtherThanRecommendedWithoutHoldIsWarned) {
   const auto h = run_nadir("simulate --case ieee9 --mu 0.1 --horizon 1 --dt 0.001 --hold 0.005");
   ASSERT_EQ(h.code, 0) << h.err;
   EXPECT_EQ(h.err.find("a different disturbance process"), std::string::npos) << h.err;
+}
+
+// A MATPOWER import states no integrator ("auto"): physically scaled, case14's load-bus modes make
+// forward Euler unstable at the 5 ms default (largest stable step 2.87 µs), so CVODE is chosen;
+// at Δt = 1 µs Euler is stable and keeps nearly all of the slowest mode's decay, so Euler is.
+// Every report says which and why.
+TEST(Discretisation, ImportWithoutIntegratorGetsCvodeWhereEulerIsUnstableAndEulerWhereItIsAccurate) {
+  const std::string c14 = "--case " + nadir::test::matpower_case("case14.m");
+  const auto c = run_nadir("case " + c14);
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.out.find("integrator cvode (the case states none"), std::string::npos) << c.out;
+  EXPECT_NE(c.err.find("recommended integrator is cvode"), std::string::npos) << c.err;
+  const auto r = run_nadir("simulate " + c14 + " --profile step --buses 4 --mu 0.1 --horizon 1 --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["problem"]["integrator"], "cvode");
+  ASSERT_EQ(j["problem"]["notes"].size(), 1u);
+  EXPECT_NE(j["problem"]["notes"][0].get<std::string>().find("recommends cvode, since forward Euler there is unstable"),
+            std::string::npos);
+  const auto e = run_nadir("simulate " + c14 + " --profile step --buses 4 --mu 0.1 --dt 1e-6 --horizon 0.001 --json -");
+  ASSERT_EQ(e.code, 0) << e.err;
+  const json k = json::parse(e.out);
+  EXPECT_EQ(k["problem"]["integrator"], "euler");
+  EXPECT_NE(k["problem"]["notes"][0].get<std::string>().find("recommends euler, since forward Euler there is stable"),
+            std::string::npos);
+  // An explicit --integrator is obeyed: Euler at 5 ms is then refused as unstable.
+  const auto x = run_nadir("simulate " + c14 + " --profile step --buses 4 --mu 0.1 --horizon 1 --integrator euler");
+  EXPECT_EQ(x.code, 3) << x.err;
+  EXPECT_NE(x.err.find("unstable"), std::string::npos) << x.err;
 }
 
 }  // namespace

@@ -26,7 +26,15 @@ struct CaseSummary {
   sim::ModelBuild build;              ///< the model's remarks in build.warnings
   double dt = 0.0;                    ///< the step checked, s
   sim::EulerStability stability;      ///< of I + Δt·A at dt
+  /// The integrator the case recommends ("euler" or "cvode"): its recommended_integrator, with
+  /// "auto" (an import that states none) resolved at dt by auto_integrator_name.
+  std::string recommended_integrator;
 };
+
+/// The recommendation of a case whose recommended_integrator is "auto" (MATPOWER and PSS/E
+/// imports without one): "euler" where forward Euler at the step is stable and keeps at least
+/// half of the slowest mode's decay per step (stability.decay_fraction ≥ 0.5), else "cvode".
+std::string auto_integrator_name(const sim::EulerStability& stability);
 
 /// Builds the model of `kase` (from load_case(options)) and checks the step. When there is no
 /// equilibrium after load_scale settings, the error also names the largest load_scale of the case
