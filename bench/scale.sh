@@ -37,6 +37,10 @@ PY
 echo "["
 run smib 400000 --case smib; echo ","
 run ieee9 300 --case ieee9; echo ","
-run case39 20 --case "$DATA/case39.m" --dt 0.0005 --hold 0.005; echo ","
-run case118 4 --case "$DATA/case118.m" --dt 0.0005 --hold 0.005
+# The MATPOWER rows measure forward Euler with Lee et al.'s scaling (f_s = 10 Hz, D_G = 2, D_L = 30
+# at buses without a generator), stated here since an import's defaults are physical, where
+# Euler at 0.5 ms is unstable and the import's "auto" integrator would be CVODE.
+lee=(--set f_s=10 --set D_G=2 --set D_L=30 --integrator euler)
+run case39 20 --case "$DATA/case39.m" "${lee[@]}" --dt 0.0005 --hold 0.005; echo ","
+run case118 4 --case "$DATA/case118.m" "${lee[@]}" --dt 0.0005 --hold 0.005
 echo "]"

@@ -41,7 +41,8 @@ double windowed_rho_by_hand(const Trajectory& t, int m, long N) {
 class WindowedRocof : public ::testing::TestWithParam<Integrator> {};
 
 TEST_P(WindowedRocof, MonitorValueEqualsTheWindowedChangeOfTheIntegratorsFrequency) {
-  const std::string path = ::testing::TempDir() + "windowed_rocof.stl";
+  // One file per parameter: ctest runs the two instances as parallel processes.
+  const std::string path = ::testing::TempDir() + "windowed_rocof_" + to_string(GetParam()) + ".stl";
   std::ofstream(path) << "param T = 500ms\nrocof := always[0s, 20s] (abs(rocof_window(f, T)) <= 1)\n"
                          "spec := rocof\n";
   ProblemOptions o;

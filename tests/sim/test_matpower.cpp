@@ -170,6 +170,7 @@ TEST(Matpower, ImportedCase9WithTheMethodSidecarGivesTheBuiltinIeee9Model) {
   const std::filesystem::path p =
       std::filesystem::temp_directory_path() / ("nadir_mp_9_" + std::to_string(::getpid()) + ".json");
   std::ofstream(p) << R"({"f_s": 10, "f_nominal": 50, "recommended_dt": 0.005,
+    "recommended_integrator": "euler",
     "defaults": {"D_G": 2, "T": 0.5, "R": 0.05, "D_L": 30},
     "generators": [{"bus": 1, "H": 23.64}, {"bus": 2, "H": 6.4}, {"bus": 3, "H": 3.01}]})";
   const Case c = load_case(mp, p.string());
