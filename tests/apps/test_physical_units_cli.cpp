@@ -3,6 +3,9 @@
 // sustained loss, the disturbance in MW, the per-generator frequency metrics, and the warnings
 // of an inaccurate or process-changing Δt.
 #include <cmath>
+#include <cstdlib>
+#include <regex>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -177,6 +180,62 @@ TEST(Discretisation, ImportWithoutIntegratorGetsCvodeWhereEulerIsUnstableAndEule
   const auto x = run_nadir("simulate " + c14 + " --profile step --buses 4 --mu 0.1 --horizon 1 --integrator euler");
   EXPECT_EQ(x.code, 3) << x.err;
   EXPECT_NE(x.err.find("unstable"), std::string::npos) << x.err;
+}
+
+// The README's worked example "largest loss of infeed on the 39-bus system" (its bisect takes
+// minutes; the response at its μ* takes two seconds). Read from README.md itself:
+// - μ* is pinned to the 7 digits shown: the step at the README's μ* meets the spec (ρ ≥ 0), and
+//   1e-5 p.u. above it does not (1e-5 exceeds the print rounding 5e-6 plus the grid step 7.5e-7);
+// - the MW figure is μ*·base (100 MVA);
+// - every row of the metrics table is the simulate metrics at that μ, to the table's printed
+//   digits plus what the μ rounding moves them: |∂f/∂μ| ≤ 0.7 Hz / 24.3 p.u., times 5e-6 p.u.,
+//   is 1.5e-7 Hz (Hz columns, 6 decimals: tolerance 1e-6) and, for RoCoF up to 2.7 Hz/s,
+//   5.5e-7 Hz/s (5 decimals: tolerance 1e-5). Times must match exactly (they are samples).
+TEST(ReadmeNumbers, TheIeee39LossOfInfeedExampleIsWhatNadirComputes) {
+  const char* src = std::getenv("NADIR_SOURCE_DIR");
+  const std::string readme = nadir::testing::slurp(std::filesystem::path(src ? src : ".") / "README.md");
+  const auto at = readme.find("$ build/bin/nadir bisect --case ieee39 --profile step --buses 30\n");
+  ASSERT_NE(at, std::string::npos) << "README.md lacks the ieee39 example";
+  const std::string block = readme.substr(at, readme.find("```", at) - at);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(block, m, std::regex(R"(μ\* = (\S+) p\.u\. \((\S+) MW per disturbed bus\))")));
+  const std::string mu = m[1].str();
+  EXPECT_NEAR(std::stod(m[2].str()), std::stod(mu) * 100.0, 1e-9 * std::stod(mu) * 100.0);
+  EXPECT_NE(block.find("binding requirement: sub-formula 'ufls' at generator bus 38, t = 1.655 s"), std::string::npos);
+
+  const std::string run = "simulate --case ieee39 --profile step --buses 30 --json - --mu ";
+  const auto r = run_nadir(run + mu);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_GE(j["rho"].get<double>(), 0.0);
+  EXPECT_EQ(j["problem"]["integrator"], "cvode");
+  char above[32];
+  std::snprintf(above, sizeof above, "%.7f", std::stod(mu) + 1e-5);
+  const auto a = run_nadir(run + above);
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_LT(json::parse(a.out)["rho"].get<double>(), 0.0) << above;
+
+  // The table: bus, nadir, t, zenith, |RoCoF|, t, window, f end.
+  const std::regex row(R"(\n  (\d+) +(\S+) +(\S+) +(\S+) +(\S+) +(\S+) +(\S+) +(\S+))");
+  int rows = 0;
+  for (auto it = std::sregex_iterator(block.begin(), block.end(), row); it != std::sregex_iterator(); ++it) {
+    const std::smatch& x = *it;
+    const int bus = std::stoi(x[1].str());
+    const json* g = nullptr;
+    for (const auto& e : j["metrics"]["per_generator"])
+      if (e["bus"] == bus) g = &e;
+    ASSERT_NE(g, nullptr) << bus;
+    auto num = [&](int k) { return std::stod(x[k].str()); };
+    EXPECT_NEAR(num(2), (*g)["nadir_hz"].get<double>(), 1e-6) << bus;
+    EXPECT_NEAR(num(3), (*g)["t_nadir"].get<double>(), 1e-9) << bus;
+    EXPECT_NEAR(num(4), (*g)["zenith_hz"].get<double>(), 1e-6) << bus;
+    EXPECT_NEAR(num(5), (*g)["max_abs_rocof"].get<double>(), 1e-5) << bus;
+    EXPECT_NEAR(num(6), (*g)["t_max_abs_rocof"].get<double>(), 1e-9) << bus;
+    EXPECT_NEAR(num(7), (*g)["max_abs_rocof_window"].get<double>(), 1e-5) << bus;
+    EXPECT_NEAR(num(8), (*g)["f_end_hz"].get<double>(), 1e-6) << bus;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 10);
 }
 
 }  // namespace
