@@ -238,4 +238,51 @@ TEST(ReadmeNumbers, TheIeee39LossOfInfeedExampleIsWhatNadirComputes) {
   EXPECT_EQ(rows, 10);
 }
 
+// The README's main job (ieee9, 1800 s, Q = 1000; its bisection takes minutes) prints the critical
+// scenario in MW and its metrics; they are the response of that scenario at μ*, which `simulate`
+// replays in a fraction of a second. Read from README.md. Tolerances: the README's μ* has 7
+// digits (rounding ≤ 5e-8 p.u., 6e-8 relative), which moves the MW figures (linear in μ, ≤ 661 MW)
+// by ≤ 4e-5 MW and the Hz columns (|Δf| ≤ 0.08 Hz at μ = 0.8, i.e. ≤ 0.1 Hz per p.u.) by ≤ 5e-9 Hz,
+// RoCoF (≤ 1.1 Hz/s) by ≤ 7e-8 Hz/s: so the printed digits plus one unit of the last one.
+TEST(ReadmeNumbers, TheMainJobsCriticalScenarioInMwAndItsMetricsAreItsResponseAtMuStar) {
+  const char* src = std::getenv("NADIR_SOURCE_DIR");
+  const std::string readme = nadir::testing::slurp(std::filesystem::path(src ? src : ".") / "README.md");
+  const auto at = readme.find("$ build/bin/nadir bisect --case ieee9\n");
+  ASSERT_NE(at, std::string::npos) << "README.md lacks the main job";
+  const std::string block = readme.substr(at, readme.find("```", at) - at);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(block, m, std::regex(R"(μ\*_Q = (\S+) p\.u\.)")));
+  const std::string mu = m[1].str();
+  ASSERT_TRUE(std::regex_search(block, m, std::regex(R"(critical scenario: (\d+))")));
+  const std::string scenario = m[1].str();
+  ASSERT_TRUE(std::regex_search(
+      block, m, std::regex(R"(Σ\|u\| = (\S+) MW \(t = (\S+) s\), largest net imbalance \|Σu\| = (\S+) MW)")));
+  const auto r = run_nadir("simulate --case ieee9 --scenario " + scenario + " --mu " + mu + " --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_NEAR(std::stod(m[1].str()), j["disturbance"]["max_imbalance_mw"].get<double>(), 1e-4);
+  EXPECT_NEAR(std::stod(m[2].str()), j["disturbance"]["max_imbalance_time"].get<double>(), 1e-9);
+  EXPECT_NEAR(std::stod(m[3].str()), j["disturbance"]["max_net_imbalance_mw"].get<double>(), 1e-4);
+  const std::regex row(R"(\n  (\d+) +(\S+) +(\S+) +(\S+) +(\S+) +(\S+) +(\S+) +(\S+))");
+  int rows = 0;
+  for (auto it = std::sregex_iterator(block.begin(), block.end(), row); it != std::sregex_iterator(); ++it) {
+    const std::smatch& x = *it;
+    const int bus = std::stoi(x[1].str());
+    const json* g = nullptr;
+    for (const auto& e : j["metrics"]["per_generator"])
+      if (e["bus"] == bus) g = &e;
+    ASSERT_NE(g, nullptr) << bus;
+    auto num = [&](int k) { return std::stod(x[k].str()); };
+    EXPECT_NEAR(num(2), (*g)["nadir_hz"].get<double>(), 1e-6) << bus;
+    EXPECT_NEAR(num(3), (*g)["t_nadir"].get<double>(), 1e-9) << bus;
+    EXPECT_NEAR(num(4), (*g)["zenith_hz"].get<double>(), 1e-6) << bus;
+    EXPECT_NEAR(num(5), (*g)["max_abs_rocof"].get<double>(), 1e-5) << bus;
+    EXPECT_NEAR(num(6), (*g)["t_max_abs_rocof"].get<double>(), 1e-9) << bus;
+    EXPECT_NEAR(num(7), (*g)["max_abs_rocof_window"].get<double>(), 1e-5) << bus;
+    EXPECT_NEAR(num(8), (*g)["f_end_hz"].get<double>(), 1e-6) << bus;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 3);
+}
+
 }  // namespace
