@@ -1,6 +1,7 @@
 // Throughput of nadir::stl (samples per second): the offline evaluator and the incremental
 // monitor on the `uk` preset and on `always[0,100000](y >= -1)` over 10^6 samples,
-// plus a nested-window formula that exercises the range (deque) path.
+// plus a nested-window formula that exercises the range (deque) path, and the parser on specs
+// with up to 10^5 named sub-formulas (BM_ParseNamed).
 //
 //   build-stl/bin/bench_stl [--benchmark_filter=Monitor]
 //
@@ -216,6 +217,22 @@ void BM_MonitorPreset(benchmark::State& state) {
   state.SetLabel(std::string(name) + ", lane-steps/s, 3 instances");
 }
 BENCHMARK(BM_MonitorPreset)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
+// Parsing cost against the number of named sub-formulas (issue 19, class 8: a 2 MB spec with 10^5
+// of them must parse in linear time). Each refers to the one before (chains of 200, within the
+// tree-depth limit); Complexity() fits the cost per sub-formula.
+void BM_ParseNamed(benchmark::State& state) {
+  const long n = state.range(0);
+  std::string text;
+  for (long i = 0; i < n; ++i)
+    text += "s" + std::to_string(i) + " := " +
+            (i % 200 == 0 ? std::string("f >= 49.2") : "s" + std::to_string(i - 1)) + " and f <= 50.2\n";
+  text += "spec := s" + std::to_string(n - 1) + "\n";
+  for (auto _ : state) benchmark::DoNotOptimize(parse_spec(text, "named.stl").named.size());
+  state.SetComplexityN(n);
+  state.SetBytesProcessed(state.iterations() * static_cast<long>(text.size()));
+}
+BENCHMARK(BM_ParseNamed)->RangeMultiplier(4)->Range(1 << 10, 1 << 17)->Unit(benchmark::kMillisecond)->Complexity();
 
 }  // namespace
 

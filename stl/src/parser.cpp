@@ -1,309 +1,46 @@
-// Lexer and recursive-descent parser of the spec language (grammar in docs/stl.md).
+// Recursive-descent parser of the spec language (grammar in docs/stl.md) and the entry points
+// parse_spec, parse_formula and load_spec. Tokens come from lexer.hpp; the checks that need the
+// whole tree or the overrides are in spec_checks.hpp.
 //
 // Precedence, loosest first: implies (right-assoc) < or < and < until (not chainable) <
 // not / always / eventually (prefix) < comparison (at most two, chained as a conjunction) <
 // + − < * / < unary − < primary. A parenthesis may hold either a formula or an arithmetic
 // expression, so each level returns an Item that is one or the other and is checked only when an
 // operator needs a specific kind; this gives precise errors without backtracking.
+//
+// Resources: chains of binary operators are parsed in loops; only nesting (parentheses, prefix
+// operators, unary minus) recurses, and DepthGuard bounds it. Names are looked up in hash indexes.
+// So time and stack are linear in the text and bounded by the nesting limit.
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstdint>
+#include <cstddef>
 #include <fstream>
-#include <set>
 #include <sstream>
 #include <string>
-#include <tuple>
-#include <type_traits>
+#include <unordered_map>
 #include <utility>
+#include <vector>
 
+#include "lexer.hpp"
 #include "nadir/stl/error.hpp"
 #include "nadir/stl/spec.hpp"
+#include "spec_checks.hpp"
 
 namespace nadir::stl {
 
-std::string_view to_string(TimeUnit unit) {
-  switch (unit) {
-    case TimeUnit::kSamples: return "";
-    case TimeUnit::kMilliseconds: return "ms";
-    case TimeUnit::kSeconds: return "s";
-    case TimeUnit::kMinutes: return "min";
-  }
-  return "";
-}
-
-double seconds_per(TimeUnit unit) {
-  switch (unit) {
-    case TimeUnit::kSamples: return 0.0;
-    case TimeUnit::kMilliseconds: return 1e-3;
-    case TimeUnit::kSeconds: return 1.0;
-    case TimeUnit::kMinutes: return 60.0;
-  }
-  return 0.0;
-}
-
-std::string_view to_string(Relation rel) {
-  switch (rel) {
-    case Relation::kLess: return "<";
-    case Relation::kLessEqual: return "<=";
-    case Relation::kGreater: return ">";
-    case Relation::kGreaterEqual: return ">=";
-  }
-  return "?";
-}
-
-const Param* Spec::find_param(std::string_view name) const {
-  for (const auto& p : params)
-    if (p.name == name) return &p;
-  return nullptr;
-}
-
-std::map<std::string, double> Spec::param_values() const {
-  std::map<std::string, double> out;
-  for (const auto& p : params)
-    out[p.name] = p.unit == TimeUnit::kSamples ? p.value : p.value * seconds_per(p.unit);
-  return out;
-}
-
-std::string format_error(std::string_view source_name, std::string_view text, const SourceLoc& loc,
-                         std::string_view message) {
-  std::ostringstream os;
-  if (loc.offset < 0) {
-    os << source_name << ": " << message;
-    return os.str();
-  }
-  os << source_name << ":" << loc.line << ":" << loc.column << ": " << message;
-  // The offending line, then a caret under the token (tabs kept so the caret lines up).
-  const std::size_t off = std::min<std::size_t>(static_cast<std::size_t>(loc.offset), text.size());
-  std::size_t begin = text.rfind('\n', off == 0 ? 0 : off - 1);
-  begin = (begin == std::string_view::npos || off == 0) ? 0 : begin + 1;
-  if (off > 0 && text[off - 1] == '\n') begin = off;
-  std::size_t end = text.find('\n', off);
-  if (end == std::string_view::npos) end = text.size();
-  std::string_view line = text.substr(begin, end - begin);
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  os << "\n  " << line << "\n  ";
-  for (std::size_t i = begin; i < off && i - begin < line.size(); ++i) os << (text[i] == '\t' ? '\t' : ' ');
-  os << '^';
-  const int tail = std::min<int>(loc.length, static_cast<int>(line.size() - std::min(line.size(), off - begin))) - 1;
-  for (int i = 0; i < tail; ++i) os << '~';
-  return os.str();
-}
-
 namespace {
 
-enum class Tok {
-  kEnd, kNumber, kIdent, kLParen, kRParen, kLBracket, kRBracket, kComma, kSemicolon, kAssign,
-  kEquals, kLt, kLe, kGt, kGe, kPlus, kMinus, kStar, kSlash, kNot, kAnd, kOr, kImplies, kTrue,
-  kFalse, kAlways, kEventually, kUntil, kAbs, kParam, kSpec
-};
+using namespace detail;
 
-struct Token {
-  Tok kind = Tok::kEnd;
-  std::string_view text;
-  double number = 0;
-  TimeUnit unit = TimeUnit::kSamples;
-  bool has_unit = false;
-  SourceLoc loc;
-};
+// Source offsets are ints (SourceLoc): refuse texts that could overflow them, long before.
+constexpr std::size_t kMaxSpecBytes = std::size_t{256} << 20;
 
-std::string describe(const Token& t) {
-  if (t.kind == Tok::kEnd) return "the end of the input";
-  return "'" + std::string(t.text) + "'";
+void check_size(std::string_view text, std::string_view source_name) {
+  if (text.size() > kMaxSpecBytes)
+    throw InputError(std::string(source_name) + ": spec text of " + std::to_string(text.size()) +
+                     " bytes is larger than the limit of 256 MiB");
 }
-
-class Lexer {
- public:
-  Lexer(std::string_view text, std::string_view name) : text_(text), name_(name) {
-    line_starts_.push_back(0);
-    for (std::size_t i = 0; i < text_.size(); ++i)
-      if (text_[i] == '\n') line_starts_.push_back(i + 1);
-  }
-
-  std::vector<Token> run() {
-    std::vector<Token> out;
-    for (;;) {
-      skip_space_and_comments();
-      Token t = next();
-      out.push_back(t);
-      if (t.kind == Tok::kEnd) break;
-    }
-    return out;
-  }
-
- private:
-  [[noreturn]] void fail(std::size_t at, int len, const std::string& msg) const {
-    throw InputError(format_error(name_, text_, loc(at, len), msg));
-  }
-  SourceLoc loc(std::size_t at, int len) const {
-    SourceLoc l;
-    l.offset = static_cast<int>(at);
-    l.length = std::max(len, 1);
-    // Line from the table of line starts (binary search), column in bytes from that start.
-    const auto it = std::upper_bound(line_starts_.begin(), line_starts_.end(), at);
-    const std::size_t line = static_cast<std::size_t>(it - line_starts_.begin());  // ≥ 1
-    l.line = static_cast<int>(line);
-    l.column = static_cast<int>(at - line_starts_[line - 1]) + 1;
-    return l;
-  }
-  char peek(std::size_t ahead = 0) const {
-    return pos_ + ahead < text_.size() ? text_[pos_ + ahead] : '\0';
-  }
-  static bool ident_start(char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
-  }
-  static bool ident_char(char c) { return ident_start(c) || (c >= '0' && c <= '9'); }
-  static bool digit(char c) { return c >= '0' && c <= '9'; }
-
-  void skip_space_and_comments() {
-    for (;;) {
-      while (pos_ < text_.size() &&
-             (text_[pos_] == ' ' || text_[pos_] == '\t' || text_[pos_] == '\n' ||
-              text_[pos_] == '\r' || text_[pos_] == '\f' || text_[pos_] == '\v'))
-        ++pos_;
-      if (peek() == '#' || (peek() == '/' && peek(1) == '/')) {
-        while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
-        continue;
-      }
-      break;
-    }
-  }
-
-  Token make(Tok kind, std::size_t start) const {
-    Token t;
-    t.kind = kind;
-    t.text = text_.substr(start, pos_ - start);
-    t.loc = loc(start, static_cast<int>(pos_ - start));
-    return t;
-  }
-
-  Token next() {
-    const std::size_t start = pos_;
-    if (pos_ >= text_.size()) {
-      Token t;
-      t.kind = Tok::kEnd;
-      t.loc = loc(text_.size(), 1);
-      return t;
-    }
-    const char c = text_[pos_];
-    if (digit(c) || (c == '.' && digit(peek(1)))) return number(start);
-    if (ident_start(c)) {
-      while (pos_ < text_.size() && ident_char(text_[pos_])) ++pos_;
-      Token t = make(Tok::kIdent, start);
-      static const std::pair<std::string_view, Tok> kKeywords[] = {
-          {"not", Tok::kNot},           {"and", Tok::kAnd},     {"or", Tok::kOr},
-          {"implies", Tok::kImplies},   {"true", Tok::kTrue},   {"false", Tok::kFalse},
-          {"always", Tok::kAlways},     {"eventually", Tok::kEventually},
-          {"until", Tok::kUntil},       {"abs", Tok::kAbs},     {"param", Tok::kParam},
-          {"spec", Tok::kSpec}};
-      for (const auto& [word, kind] : kKeywords)
-        if (t.text == word) t.kind = kind;
-      return t;
-    }
-    if (static_cast<unsigned char>(c) >= 0x80)
-      fail(start, 1, "unexpected non-ASCII character (write <=, >=, not, and, or in ASCII)");
-    ++pos_;
-    switch (c) {
-      case '(': return make(Tok::kLParen, start);
-      case ')': return make(Tok::kRParen, start);
-      case '[': return make(Tok::kLBracket, start);
-      case ']': return make(Tok::kRBracket, start);
-      case ',': return make(Tok::kComma, start);
-      case ';': return make(Tok::kSemicolon, start);
-      case '+': return make(Tok::kPlus, start);
-      case '*': return make(Tok::kStar, start);
-      case '/': return make(Tok::kSlash, start);
-      case '-':
-        if (peek() == '>') {
-          ++pos_;
-          return make(Tok::kImplies, start);
-        }
-        return make(Tok::kMinus, start);
-      case ':':
-        if (peek() == '=') {
-          ++pos_;
-          return make(Tok::kAssign, start);
-        }
-        fail(start, 1, "unexpected ':' (a named sub-formula is written NAME := formula)");
-      case '=':
-        if (peek() == '=') fail(start, 2, "'==' is not a predicate: use <=, >=, < or >");
-        if (peek() == '>') {
-          ++pos_;
-          return make(Tok::kImplies, start);
-        }
-        return make(Tok::kEquals, start);
-      case '<':
-        if (peek() == '=') {
-          ++pos_;
-          return make(Tok::kLe, start);
-        }
-        return make(Tok::kLt, start);
-      case '>':
-        if (peek() == '=') {
-          ++pos_;
-          return make(Tok::kGe, start);
-        }
-        return make(Tok::kGt, start);
-      case '!':
-        if (peek() == '=') fail(start, 2, "'!=' is not a predicate: use <=, >=, < or >");
-        return make(Tok::kNot, start);
-      case '&':
-        if (peek() == '&') ++pos_;
-        return make(Tok::kAnd, start);
-      case '|':
-        if (peek() == '|') ++pos_;
-        return make(Tok::kOr, start);
-      default: break;
-    }
-    fail(start, 1, std::string("unexpected character '") + c + "'");
-  }
-
-  Token number(std::size_t start) {
-    while (digit(peek())) ++pos_;
-    if (peek() == '.') {
-      ++pos_;
-      while (digit(peek())) ++pos_;
-    }
-    if ((peek() == 'e' || peek() == 'E') &&
-        (digit(peek(1)) || ((peek(1) == '+' || peek(1) == '-') && digit(peek(2))))) {
-      pos_ += 2;
-      while (digit(peek())) ++pos_;
-    }
-    const std::size_t num_end = pos_;
-    Token t = make(Tok::kNumber, start);
-    const char* first = text_.data() + start;
-    const char* last = text_.data() + num_end;
-    auto [ptr, ec] = std::from_chars(first, last, t.number);
-    if (ec == std::errc::result_out_of_range || (ec == std::errc() && !std::isfinite(t.number)))
-      fail(start, static_cast<int>(num_end - start), "number out of range");
-    if (ec != std::errc() || ptr != last)
-      fail(start, static_cast<int>(num_end - start), "malformed number");
-    if (ident_start(peek())) {
-      const std::size_t u0 = pos_;
-      while (ident_char(peek())) ++pos_;
-      const std::string_view u = text_.substr(u0, pos_ - u0);
-      if (u == "ms") {
-        t.unit = TimeUnit::kMilliseconds;
-      } else if (u == "s") {
-        t.unit = TimeUnit::kSeconds;
-      } else if (u == "min") {
-        t.unit = TimeUnit::kMinutes;
-      } else {
-        fail(u0, static_cast<int>(pos_ - u0),
-             "unknown unit '" + std::string(u) + "' after a number: units are ms, s and min");
-      }
-      t.has_unit = true;
-      t.text = text_.substr(start, pos_ - start);
-      t.loc = loc(start, static_cast<int>(pos_ - start));
-    }
-    return t;
-  }
-
-  std::string_view text_;
-  std::string_view name_;
-  std::size_t pos_ = 0;
-  std::vector<std::size_t> line_starts_;
-};
 
 // A parsed fragment: either a formula or an arithmetic expression (see the file comment).
 struct Item {
@@ -320,16 +57,13 @@ SourceLoc span(const SourceLoc& a, const SourceLoc& b) {
   return out;
 }
 
-const std::set<std::string_view>& reserved_names() {
-  static const std::set<std::string_view> kNames = {"dt"};
-  return kNames;
-}
-
 class Parser {
  public:
   Parser(std::string_view text, std::string_view name, Spec& spec)
       : text_(text), name_(name), spec_(spec) {
     toks_ = Lexer(text, name).run();
+    for (std::size_t i = 0; i < spec_.params.size(); ++i)
+      param_index_.emplace(spec_.params[i].name, static_cast<int>(i));
   }
 
   void parse_file() {
@@ -357,6 +91,8 @@ class Parser {
         nf.name = std::string(nm.text);
         nf.loc = nm.loc;
         nf.root = parse_top();
+        // Indexed after its body: a sub-formula cannot refer to itself.
+        named_index_.emplace(nf.name, static_cast<int>(spec_.named.size()));
         spec_.named.push_back(std::move(nf));
       } else if (cur().kind == Tok::kIdent && peek(1).kind == Tok::kEquals) {
         fail(peek(1).loc, "expected ':=' (named sub-formula) or `param " +
@@ -399,14 +135,20 @@ class Parser {
     return advance();
   }
 
+  // Name look-ups go through hash indexes, so a spec with 10⁵ names parses in linear time.
+  bool is_param(std::string_view name) const { return param_index_.count(std::string(name)) > 0; }
+  int named_id(std::string_view name) const {
+    const auto it = named_index_.find(std::string(name));
+    return it == named_index_.end() ? -1 : it->second;
+  }
+
   void check_new_name(const Token& nm) {
     if (reserved_names().count(nm.text))
       fail(nm.loc, "'" + std::string(nm.text) + "' is reserved (the built-in sample period)");
-    if (spec_.find_param(nm.text))
+    if (is_param(nm.text))
       fail(nm.loc, "'" + std::string(nm.text) + "' is already a parameter");
-    for (const auto& n : spec_.named)
-      if (n.name == nm.text)
-        fail(nm.loc, "'" + std::string(nm.text) + "' is already a named sub-formula");
+    if (named_id(nm.text) >= 0)
+      fail(nm.loc, "'" + std::string(nm.text) + "' is already a named sub-formula");
   }
 
   void parse_param() {
@@ -434,6 +176,7 @@ class Parser {
     p.loc = nm.loc;
     if (v.has_unit && p.value < 0)
       fail(vloc, "a duration parameter cannot be negative");
+    param_index_.emplace(p.name, static_cast<int>(spec_.params.size()));
     spec_.params.push_back(std::move(p));
     if (cur().kind == Tok::kSemicolon) advance();
   }
@@ -452,15 +195,13 @@ class Parser {
     if (it.formula) return it.id;
     const Expr& e = spec_.exprs[static_cast<std::size_t>(it.id)];
     if (const auto* nm = std::get_if<EName>(&e.node)) {
-      for (std::size_t i = 0; i < spec_.named.size(); ++i) {
-        if (spec_.named[i].name == nm->name) {
-          Formula f;
-          f.node = FRef{static_cast<int>(i)};
-          f.loc = it.loc;
-          return add_formula(std::move(f));
-        }
+      if (const int i = named_id(nm->name); i >= 0) {
+        Formula f;
+        f.node = FRef{i};
+        f.loc = it.loc;
+        return add_formula(std::move(f));
       }
-      if (spec_.find_param(nm->name))
+      if (is_param(nm->name))
         fail(it.loc, "'" + nm->name + "' is a parameter, not a formula: compare it, e.g. `x <= " +
                          nm->name + "`");
       fail(it.loc, "'" + nm->name + "' is not a formula: compare it (`" + nm->name +
@@ -485,15 +226,22 @@ class Parser {
 
   int parse_top() { return as_formula(parse_implies()); }
 
+  // `a implies b implies c` is a implies (b implies c). Collected in a loop and folded from the
+  // right, so a chain of any length costs no stack (only nesting does, and that is bounded).
   Item parse_implies() {
-    Item lhs = parse_or();
-    if (cur().kind != Tok::kImplies) return lhs;
-    advance();
-    Item rhs = parse_implies();
-    Formula f;
-    f.node = FImplies{as_formula(lhs), as_formula(rhs)};
-    f.loc = span(lhs.loc, rhs.loc);
-    return {true, add_formula(std::move(f)), f.loc};
+    std::vector<Item> items{parse_or()};
+    while (cur().kind == Tok::kImplies) {
+      advance();
+      items.push_back(parse_or());
+    }
+    Item rhs = items.back();
+    for (std::size_t i = items.size() - 1; i-- > 0;) {
+      Formula f;
+      f.node = FImplies{as_formula(items[i]), as_formula(rhs)};
+      f.loc = span(items[i].loc, rhs.loc);
+      rhs = {true, add_formula(std::move(f)), f.loc};
+    }
+    return rhs;
   }
 
   Item parse_or() {
@@ -595,10 +343,11 @@ class Parser {
       unit = b.unit;
       return true;
     }
-    const Param* p = spec_.find_param(b.param);
-    if (!p) return false;
-    value = p->value;
-    unit = p->unit;
+    const auto it = param_index_.find(b.param);
+    if (it == param_index_.end()) return false;
+    const Param& p = spec_.params[static_cast<std::size_t>(it->second)];
+    value = p.value;
+    unit = p.unit;
     return true;
   }
 
@@ -873,129 +622,15 @@ class Parser {
   Spec& spec_;
   std::vector<Token> toks_;
   std::size_t pos_ = 0;
+  std::unordered_map<std::string, int> param_index_;  // parameter name -> index in spec_.params
+  std::unordered_map<std::string, int> named_index_;  // sub-formula name -> index in spec_.named
 };
-
-void apply_overrides(Spec& spec, const std::map<std::string, double>& overrides,
-                     bool define_missing) {
-  for (const auto& [name, value] : overrides) {
-    if (!std::isfinite(value))
-      throw InputError(spec.source_name + ": parameter override " + name + " = " +
-                       std::to_string(value) + " is not a finite number");
-    Param* p = nullptr;
-    for (auto& q : spec.params)
-      if (q.name == name) p = &q;
-    if (!p) {
-      if (!define_missing) {
-        std::string known;
-        for (const auto& q : spec.params) known += (known.empty() ? "" : ", ") + q.name;
-        throw InputError(spec.source_name + ": no parameter named '" + name +
-                         "' to override (parameters: " + (known.empty() ? "none" : known) + ")");
-      }
-      if (reserved_names().count(name))
-        throw InputError("'" + name + "' is reserved (the built-in sample period) and cannot be set");
-      Param np;
-      np.name = name;
-      np.value = value;
-      np.overridden = true;
-      spec.params.push_back(np);
-      continue;
-    }
-    if (p->unit != TimeUnit::kSamples) {
-      if (value < 0)
-        throw InputError(spec.source_name + ": duration parameter " + name +
-                         " cannot be negative (override " + std::to_string(value) + " s)");
-      p->unit = TimeUnit::kSeconds;  // overrides of durations are in seconds
-    }
-    p->value = value;
-    p->overridden = true;
-  }
-}
-
-// Window checks again, now with the overridden values (a bound written as a parameter).
-void recheck_windows(const Spec& spec) {
-  auto resolve = [&](const Bound& b, double& v, TimeUnit& u) {
-    if (b.param.empty()) {
-      v = b.value;
-      u = b.unit;
-      return true;
-    }
-    const Param* p = spec.find_param(b.param);
-    if (!p) return false;
-    v = p->value;
-    u = p->unit;
-    return true;
-  };
-  auto fail = [&](const SourceLoc& loc, const std::string& msg) {
-    throw InputError(format_error(spec.source_name, spec.source_text, loc, msg));
-  };
-  auto check = [&](const Bound& lo, const Bound& hi) {
-    double a = 0, b = 0;
-    TimeUnit ua = TimeUnit::kSamples, ub = TimeUnit::kSamples;
-    const bool ra = resolve(lo, a, ua), rb = resolve(hi, b, ub);
-    for (auto [ok, v, u, bd] : {std::tuple{ra, a, ua, &lo}, std::tuple{rb, b, ub, &hi}}) {
-      if (!ok) continue;
-      if (v < 0) fail(bd->loc, "negative window bound (parameter " + bd->param + ")");
-      if (u == TimeUnit::kSamples && v != std::floor(v))
-        fail(bd->loc, "window bound is not a whole number of samples (parameter " + bd->param + ")");
-    }
-    if (!ra || !rb) return;
-    const bool ta = ua != TimeUnit::kSamples, tb = ub != TimeUnit::kSamples;
-    if (ta != tb) return;
-    if ((ta ? a * seconds_per(ua) : a) > (tb ? b * seconds_per(ub) : b))
-      fail(lo.loc, "empty window: the lower bound exceeds the upper bound");
-  };
-  for (const auto& f : spec.formulas) {
-    if (const auto* g = std::get_if<FAlways>(&f.node)) check(g->lo, g->hi);
-    if (const auto* e = std::get_if<FEventually>(&f.node)) check(e->lo, e->hi);
-    if (const auto* u = std::get_if<FUntil>(&f.node)) check(u->lo, u->hi);
-  }
-}
-
-// Later passes (printer, compiler) recurse over the tree: refuse absurdly deep trees here, with a
-// caret, instead of overflowing the stack there. Children always precede parents in the arenas.
-void check_tree_depth(const Spec& spec) {
-  constexpr int kMaxTreeDepth = 1000;
-  std::vector<int> ed(spec.exprs.size(), 1), fd(spec.formulas.size(), 1);
-  for (std::size_t i = 0; i < spec.exprs.size(); ++i) {
-    int d = 0;
-    std::visit(
-        [&](const auto& n) {
-          using T = std::decay_t<decltype(n)>;
-          if constexpr (std::is_same_v<T, ENeg> || std::is_same_v<T, EAbs> ||
-                        std::is_same_v<T, EFunction>)
-            d = ed[n.arg];
-          if constexpr (std::is_same_v<T, EBinary>) d = std::max(ed[n.lhs], ed[n.rhs]);
-        },
-        spec.exprs[i].node);
-    ed[i] = d + 1;
-  }
-  for (std::size_t i = 0; i < spec.formulas.size(); ++i) {
-    int d = 0;
-    std::visit(
-        [&](const auto& n) {
-          using T = std::decay_t<decltype(n)>;
-          if constexpr (std::is_same_v<T, FPredicate>) d = std::max(ed[n.lhs], ed[n.rhs]);
-          if constexpr (std::is_same_v<T, FNot> || std::is_same_v<T, FAlways> ||
-                        std::is_same_v<T, FEventually>)
-            d = fd[n.arg];
-          if constexpr (std::is_same_v<T, FAnd> || std::is_same_v<T, FOr> ||
-                        std::is_same_v<T, FImplies> || std::is_same_v<T, FUntil>)
-            d = std::max(fd[n.lhs], fd[n.rhs]);
-          if constexpr (std::is_same_v<T, FRef>)
-            d = fd[spec.named[n.named].root];
-        },
-        spec.formulas[i].node);
-    fd[i] = d + 1;
-    if (fd[i] > kMaxTreeDepth)
-      throw InputError(format_error(spec.source_name, spec.source_text, spec.formulas[i].loc,
-                                    "formula nested too deeply (more than 1000 levels)"));
-  }
-}
 
 }  // namespace
 
 Spec parse_spec(std::string_view text, std::string_view source_name,
                 const std::map<std::string, double>& param_overrides) {
+  check_size(text, source_name);
   Spec spec;
   spec.source_name = std::string(source_name);
   spec.source_text = std::string(text);
@@ -1007,6 +642,7 @@ Spec parse_spec(std::string_view text, std::string_view source_name,
 }
 
 Spec parse_formula(std::string_view formula, const std::map<std::string, double>& overrides) {
+  check_size(formula, "<formula>");
   Spec spec;
   spec.source_name = "<formula>";
   spec.source_text = std::string(formula);

@@ -1,5 +1,6 @@
 // Printer (output re-parses to an equivalent tree) and structural equality of specs.
 #include <charconv>
+#include <cmath>
 #include <initializer_list>
 #include <string>
 #include <string_view>
@@ -29,54 +30,164 @@ std::string bound(const Bound& b) {
   return cat({number(b.value), to_string(b.unit)});
 }
 
+// Precedence levels of the grammar (docs/stl.md), loosest first. A node is parenthesised only
+// when its context needs a tighter level, so the printed text nests no deeper than any source text
+// of the same tree: whatever parsed prints to text that parses again (within the parser's nesting
+// limit), and long chains of one operator print flat.
+enum Level : int {
+  kImplies = 1,  // right-associative
+  kOr,           // left-associative
+  kAnd,          // left-associative
+  kUntil,        // not chainable: both operands at kPrefix
+  kPrefix,       // not, always[a,b], eventually[a,b]: operand at kPrefix
+  kCompare,      // e1 rel e2 (operands at kSum)
+  kSum,          // + - (left-associative)
+  kProduct,      // * / (left-associative)
+  kUnary,        // unary minus (operand at kUnary), a negative literal
+  kAtom          // number, name, abs(…), true, false, a named sub-formula
+};
+
 struct Printer {
   const Spec& spec;
 
-  std::string expr(int id) const {
-    const Expr& e = spec.exprs[static_cast<std::size_t>(id)];
+  static void open(std::string& out, bool paren) {
+    if (paren) out += '(';
+  }
+  static void close(std::string& out, bool paren) {
+    if (paren) out += ')';
+  }
+
+  static int level_of(const Expr& e) {
     return std::visit(
-        [&](const auto& n) -> std::string {
+        [](const auto& n) -> int {
           using T = std::decay_t<decltype(n)>;
-          if constexpr (std::is_same_v<T, ENumber>) return number(n.value);
-          if constexpr (std::is_same_v<T, EName>) return n.name;
-          if constexpr (std::is_same_v<T, ENeg>) return cat({"-(", expr(n.arg), ")"});
-          if constexpr (std::is_same_v<T, EBinary>) {
-            const char op[2] = {n.op, '\0'};
-            return cat({"(", expr(n.lhs), " ", op, " ", expr(n.rhs), ")"});
-          }
-          if constexpr (std::is_same_v<T, EAbs>) return cat({"abs(", expr(n.arg), ")"});
-          if constexpr (std::is_same_v<T, EFunction>)
-            return cat({to_string(n.fn), "(", expr(n.arg), ", ", bound(n.window), ")"});
+          if constexpr (std::is_same_v<T, ENumber>) return std::signbit(n.value) ? kUnary : kAtom;
+          if constexpr (std::is_same_v<T, ENeg>) return kUnary;
+          if constexpr (std::is_same_v<T, EBinary>) return n.op == '+' || n.op == '-' ? kSum : kProduct;
+          return kAtom;  // EName, EAbs, EFunction
         },
         e.node);
   }
 
-  std::string formula(int id) const {
-    const Formula& f = spec.formulas[static_cast<std::size_t>(id)];
-    return std::visit(
-        [&](const auto& n) -> std::string {
+  // Appends expression `id`, parenthesised when its level is below `need`.
+  void expr(int id, int need, std::string& out) const {
+    const Expr& e = spec.exprs[static_cast<std::size_t>(id)];
+    const bool paren = level_of(e) < need;
+    open(out, paren);
+    std::visit(
+        [&](const auto& n) {
           using T = std::decay_t<decltype(n)>;
-          if constexpr (std::is_same_v<T, FConst>) return n.value ? "true" : "false";
-          if constexpr (std::is_same_v<T, FPredicate>)
-            return cat({"(", expr(n.lhs), " ", to_string(n.rel), " ", expr(n.rhs), ")"});
-          if constexpr (std::is_same_v<T, FNot>) return cat({"(not ", formula(n.arg), ")"});
-          if constexpr (std::is_same_v<T, FAnd>)
-            return cat({"(", formula(n.lhs), " and ", formula(n.rhs), ")"});
-          if constexpr (std::is_same_v<T, FOr>)
-            return cat({"(", formula(n.lhs), " or ", formula(n.rhs), ")"});
-          if constexpr (std::is_same_v<T, FImplies>)
-            return cat({"(", formula(n.lhs), " implies ", formula(n.rhs), ")"});
-          if constexpr (std::is_same_v<T, FAlways>)
-            return cat({"(always[", bound(n.lo), ", ", bound(n.hi), "] ", formula(n.arg), ")"});
-          if constexpr (std::is_same_v<T, FEventually>)
-            return cat({"(eventually[", bound(n.lo), ", ", bound(n.hi), "] ", formula(n.arg), ")"});
-          if constexpr (std::is_same_v<T, FUntil>)
-            return cat({"(", formula(n.lhs), " until[", bound(n.lo), ", ", bound(n.hi), "] ",
-                        formula(n.rhs), ")"});
-          if constexpr (std::is_same_v<T, FRef>)
-            return spec.named[static_cast<std::size_t>(n.named)].name;
+          if constexpr (std::is_same_v<T, ENumber>) out += number(n.value);
+          if constexpr (std::is_same_v<T, EName>) out += n.name;
+          if constexpr (std::is_same_v<T, ENeg>) {
+            out += '-';
+            // "-5" would read back as the literal −5, not as −(5): keep the parenthesis.
+            const Expr& arg = spec.exprs[static_cast<std::size_t>(n.arg)];
+            const bool literal = std::holds_alternative<ENumber>(arg.node);
+            if (literal) out += '(';
+            expr(n.arg, literal ? kImplies : kUnary, out);
+            if (literal) out += ')';
+          }
+          if constexpr (std::is_same_v<T, EBinary>) {
+            const int lvl = n.op == '+' || n.op == '-' ? kSum : kProduct;
+            expr(n.lhs, lvl, out);
+            out += cat({" ", std::string_view(&n.op, 1), " "});
+            expr(n.rhs, lvl + 1, out);
+          }
+          if constexpr (std::is_same_v<T, EAbs>) {
+            out += "abs(";
+            expr(n.arg, kSum, out);
+            out += ')';
+          }
+          if constexpr (std::is_same_v<T, EFunction>) {
+            out += cat({to_string(n.fn), "("});
+            expr(n.arg, kSum, out);
+            out += cat({", ", bound(n.window), ")"});
+          }
+        },
+        e.node);
+    close(out, paren);
+  }
+
+  static int level_of(const Formula& f) {
+    return std::visit(
+        [](const auto& n) -> int {
+          using T = std::decay_t<decltype(n)>;
+          if constexpr (std::is_same_v<T, FImplies>) return kImplies;
+          if constexpr (std::is_same_v<T, FOr>) return kOr;
+          if constexpr (std::is_same_v<T, FAnd>) return kAnd;
+          if constexpr (std::is_same_v<T, FUntil>) return kUntil;
+          if constexpr (std::is_same_v<T, FNot> || std::is_same_v<T, FAlways> ||
+                        std::is_same_v<T, FEventually>)
+            return kPrefix;
+          if constexpr (std::is_same_v<T, FPredicate>) return kCompare;
+          return kAtom;  // FConst, FRef
         },
         f.node);
+  }
+
+  void window(const char* op, const Bound& lo, const Bound& hi, std::string& out) const {
+    out += cat({op, "[", bound(lo), ", ", bound(hi), "] "});
+  }
+
+  // Appends formula `id`, parenthesised when its level is below `need`.
+  void formula(int id, int need, std::string& out) const {
+    const Formula& f = spec.formulas[static_cast<std::size_t>(id)];
+    const bool paren = level_of(f) < need;
+    open(out, paren);
+    std::visit(
+        [&](const auto& n) {
+          using T = std::decay_t<decltype(n)>;
+          if constexpr (std::is_same_v<T, FConst>) out += n.value ? "true" : "false";
+          if constexpr (std::is_same_v<T, FPredicate>) {
+            expr(n.lhs, kSum, out);
+            out += cat({" ", to_string(n.rel), " "});
+            expr(n.rhs, kSum, out);
+          }
+          if constexpr (std::is_same_v<T, FNot>) {
+            out += "not ";
+            formula(n.arg, kPrefix, out);
+          }
+          if constexpr (std::is_same_v<T, FAnd>) {
+            formula(n.lhs, kAnd, out);
+            out += " and ";
+            formula(n.rhs, kAnd + 1, out);
+          }
+          if constexpr (std::is_same_v<T, FOr>) {
+            formula(n.lhs, kOr, out);
+            out += " or ";
+            formula(n.rhs, kOr + 1, out);
+          }
+          if constexpr (std::is_same_v<T, FImplies>) {
+            formula(n.lhs, kImplies + 1, out);
+            out += " implies ";
+            formula(n.rhs, kImplies, out);
+          }
+          if constexpr (std::is_same_v<T, FAlways>) {
+            window("always", n.lo, n.hi, out);
+            formula(n.arg, kPrefix, out);
+          }
+          if constexpr (std::is_same_v<T, FEventually>) {
+            window("eventually", n.lo, n.hi, out);
+            formula(n.arg, kPrefix, out);
+          }
+          if constexpr (std::is_same_v<T, FUntil>) {
+            formula(n.lhs, kPrefix, out);
+            out += " ";
+            window("until", n.lo, n.hi, out);
+            formula(n.rhs, kPrefix, out);
+          }
+          if constexpr (std::is_same_v<T, FRef>)
+            out += spec.named[static_cast<std::size_t>(n.named)].name;
+        },
+        f.node);
+    close(out, paren);
+  }
+
+  std::string formula(int id) const {
+    std::string out;
+    formula(id, kImplies, out);
+    return out;
   }
 };
 
@@ -140,10 +251,6 @@ struct Equal {
 };
 
 }  // namespace
-
-std::string_view to_string(ExprFunction fn) {
-  return fn == ExprFunction::kPast ? "past" : "rocof_window";
-}
 
 std::string print_formula(const Spec& spec, int formula) { return Printer{spec}.formula(formula); }
 

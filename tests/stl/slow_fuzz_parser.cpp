@@ -153,5 +153,38 @@ TEST(FuzzParser, PathologicalInputsAreRefusedWithoutExhaustingTheStack) {
   }
 }
 
+// Deep nesting (issue 19, class 4): a random valid spec with a random sub-formula or expression
+// wrapped in k levels of one construct (parentheses, not, always, unary minus) or chained k times
+// (and, or, implies, +), k up to 2·10^4. Each input parses or throws InputError, and what parses
+// prints to text that parses again (the printer never nests deeper than its source).
+TEST(FuzzParser, DeeplyNestedInputsParseOrThrowInputErrorAndRoundTrip) {
+  std::mt19937_64 rng(0xDEE9);
+  Stats st;
+  static const int kDepths[] = {1, 5, 50, 199, 200, 201, 999, 1000, 1001, 20000};
+  for (int i = 0; i < 10000; ++i) {
+    const int k = std::uniform_int_distribution<int>(0, 2)(rng) == 0
+                      ? kDepths[std::uniform_int_distribution<std::size_t>(0, std::size(kDepths) - 1)(rng)]
+                      : std::uniform_int_distribution<int>(1, 300)(rng);
+    std::string inner = "x > 0";
+    std::string text;
+    switch (i % 8) {
+      case 0: text = std::string(static_cast<std::size_t>(k), '(') + inner + std::string(static_cast<std::size_t>(k), ')'); break;
+      case 1: for (int j = 0; j < k; ++j) text += "not "; text += inner; break;
+      case 2: for (int j = 0; j < k; ++j) text += "always[0,1] "; text += inner; break;
+      case 3: text = "x > " + std::string(static_cast<std::size_t>(k), '-') + "y"; break;
+      case 4: text = inner; for (int j = 0; j < k; ++j) text += " and y < 1"; break;
+      case 5: text = inner; for (int j = 0; j < k; ++j) text += " or y < 1"; break;
+      case 6: text = inner; for (int j = 0; j < k; ++j) text += " implies y < 1"; break;
+      default: text = "x > 1"; for (int j = 0; j < k; ++j) text += " + 1"; break;
+    }
+    // Half of them as a named sub-formula of a spec file.
+    if (i % 2 == 1) text = "param c = 0.5\nd := " + text + "\nspec := d and x < c\n";
+    exercise(text, i % 2 == 0, rng, st);
+    if (HasFatalFailure()) return;
+  }
+  EXPECT_EQ(st.inputs, 10000);
+  EXPECT_GT(st.parsed, 1000);
+}
+
 }  // namespace
 }  // namespace nadir::stl

@@ -388,5 +388,83 @@ TEST(ParseErrors, ShortSignalIsAnErrorUnlessTruncating) {
   EXPECT_TRUE(trunc.clipped_operators(6).empty());
 }
 
+// Issue 19, class 4: every chain of a binary operator, however long, is parsed in a loop (no stack
+// per operator) and is either accepted or refused with "nested too deeply" — never a crash.
+TEST(ParseLimits, LongChainsOfEveryBinaryOperatorParseOrAreRefusedWithoutCrashing) {
+  for (const char* op : {" and ", " or ", " implies ", " -> ", " => ", " && ", " || "}) {
+    for (const int n : {10, 999, 1001, 20000}) {
+      std::string text = "x > 0";
+      for (int i = 1; i < n; ++i) text += op + std::string("x > 0");
+      SCOPED_TRACE(std::string(op) + " x " + std::to_string(n));
+      if (n <= 999) {
+        const Spec s = parse_formula(text);
+        EXPECT_TRUE(equivalent(s, parse_spec(print(s), "printed"))) << "a chain prints flat and re-parses";
+      } else {
+        const std::string m = error_of([&] { parse_formula(text); });
+        EXPECT_NE(m.find("nested too deeply (more than 1000 levels)"), std::string::npos) << m.substr(0, 300);
+      }
+    }
+  }
+  for (const char* op : {" + ", " - ", " * ", " / "}) {
+    std::string text = "x >= 1";
+    for (int i = 1; i < 20000; ++i) text += op + std::string("1");
+    EXPECT_NE(error_of([&] { parse_formula(text); }).find("nested too deeply"), std::string::npos) << op;
+  }
+}
+
+TEST(ParseLimits, DeepNestingOfEveryKindIsRefusedWithACaret) {
+  const std::string deep = std::string(20000, '(') + "x > 0" + std::string(20000, ')');
+  for (const std::string& text :
+       {deep, std::string(20000, '-') + "x > 0", [] {
+          std::string s;
+          for (int i = 0; i < 20000; ++i) s += "not ";
+          return s + "x > 0";
+        }(),
+        [] {
+          std::string s;
+          for (int i = 0; i < 20000; ++i) s += "eventually[0, 1] ";
+          return s + "x > 0";
+        }(),
+        [] {
+          std::string s = "x >= ";
+          for (int i = 0; i < 20000; ++i) s += "abs(";
+          return s + "1" + std::string(20000, ')');
+        }()}) {
+    const std::string m = error_of([&] { parse_formula(text); });
+    EXPECT_NE(m.find("nested too deeply"), std::string::npos) << m.substr(0, 300);
+  }
+}
+
+TEST(ParseLimits, AnErrorOnAVeryLongLineShowsAWindowAroundTheCaret) {
+  std::string text = "x > 0";
+  for (int i = 0; i < 5000; ++i) text += " and x > 0";
+  text += " and x @ 1";
+  const std::string m = error_of([&] { parse_formula(text); });
+  EXPECT_LT(m.size(), 400u) << "the message quotes a window of the line, not 50 kB of it";
+  EXPECT_NE(m.find("unexpected character '@'"), std::string::npos) << m;
+  // The quoted window starts with "..." (cut on the left) and the caret sits under the '@'.
+  const std::size_t l1 = m.find('\n'), l2 = m.find('\n', l1 + 1);
+  ASSERT_NE(l2, std::string::npos) << m;
+  const std::string shown = m.substr(l1 + 1, l2 - l1 - 1), caret = m.substr(l2 + 1);
+  EXPECT_EQ(shown.substr(0, 5), "  ...") << m;
+  ASSERT_EQ(caret.find('^'), shown.find('@')) << m;
+}
+
+TEST(ParseLimits, TenToTheFiveNamedSubFormulasParseAndLookUpByName) {
+  // 2 MB of named sub-formulas, each referring to the one before: name look-ups are hashed, so
+  // this parses in linear time (bench_stl BM_ParseNamed measures it); a duplicate at the end is
+  // still found.
+  std::string text;
+  constexpr int kN = 100000;
+  for (int i = 0; i < kN; ++i)
+    text += "s" + std::to_string(i) + " := " + (i % 250 == 0 ? std::string("x >= 0.5") : "s" + std::to_string(i - 1)) +
+            " and y <= 2\n";
+  Spec s = parse_spec(text + "spec := s99999\n", "many.stl");
+  EXPECT_EQ(s.named.size(), static_cast<std::size_t>(kN));
+  EXPECT_GT(text.size(), 2'000'000u);
+  const std::string m = error_of([&] { parse_spec(text + "s123 := x > 1\nspec := s1\n", "dup.stl"); });
+  EXPECT_NE(m.find("dup.stl:100001:1: 's123' is already a named sub-formula"), std::string::npos) << m;
+}
+
 }  // namespace
 }  // namespace nadir::stl

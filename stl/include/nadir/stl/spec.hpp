@@ -152,7 +152,8 @@ struct PresetInfo {
 std::vector<PresetInfo> preset_infos();
 
 /// Prints the whole spec (params, named sub-formulas, `spec := …`); parse_spec of the output gives
-/// an equivalent() spec. Binary operators are fully parenthesised; numbers print exactly.
+/// an equivalent() spec. Parentheses only where precedence needs them (so the text never nests
+/// deeper than any source of the same tree); numbers print exactly.
 std::string print(const Spec& spec);
 /// Prints one formula of the spec (named references print as their names).
 std::string print_formula(const Spec& spec, int formula);
