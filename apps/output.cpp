@@ -12,31 +12,13 @@
 
 #include "nadir/engine/error.hpp"
 #include "nadir/sim/error.hpp"
+#include "nadir/sim/output_file.hpp"
 #include "nadir/stl/error.hpp"
 
 namespace nadir::app {
 
 void write_text_atomic(const std::string& path, const std::string& text) {
-  if (path == "-") {
-    std::cout << text;
-    std::cout.flush();
-    return;
-  }
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw sim::InputError("cannot write '" + path + "': the folder does not exist or is not writable");
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw sim::InputError("cannot write '" + path + "': write failed (disk full?)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw sim::InputError("cannot write '" + path + "': rename of the temporary file failed");
-  }
+  sim::write_output(path, text, "");
 }
 
 namespace {
@@ -71,6 +53,8 @@ int with_json_on_error(const char* command, const std::string& json_path, const 
   };
   try {
     return run();
+  } catch (const sim::OutputPathError&) {
+    throw;  // the path itself is refused: write nothing there
   } catch (const CLI::Error& e) {
     write("usage_error", e.what());
     throw;

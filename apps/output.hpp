@@ -10,8 +10,9 @@
 
 namespace nadir::app {
 
-/// Writes text to path ("-" = stdout) via path.tmp.<pid> and rename. Throws sim::InputError
-/// naming the path when it cannot be written.
+/// Writes text to path ("-" = stdout) with sim::write_output (nadir/sim/output_file.hpp: regular
+/// files via a temporary file and rename, devices and pipes in place, every write checked).
+/// Throws sim::InputError naming the path when it cannot be written.
 void write_text_atomic(const std::string& path, const std::string& text);
 
 /// Remembers the process's command line (main() calls this first) for the reports' "reproduce".

@@ -165,6 +165,8 @@ PointSet read_points_csv(const std::string& path) {
   long lineno = 0;
   for (std::string line; std::getline(in, line);) {
     ++lineno;
+    // A UTF-8 byte-order mark (spreadsheets write one) is not part of the first column's name.
+    if (lineno == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     const std::string t = trim(line);
     if (t.empty() || t[0] == '#') continue;
     const auto fields = split_csv(t);

@@ -275,7 +275,7 @@ Table read_table(const std::string& path) {
   ss << in.rdbuf();
   const std::string text = ss.str();
   Table t;
-  std::size_t pos = 0;
+  std::size_t pos = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;  // a UTF-8 byte-order mark
   long lineno = 0;
   std::size_t fields = 0;
   while (pos < text.size()) {

@@ -12,9 +12,11 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/matpower.hpp"
+#include "nadir/sim/output_file.hpp"
 #include "nadir/sim/psse.hpp"
 
 namespace nadir::sim {
@@ -150,9 +152,64 @@ std::string read_file(const std::string& path, const char* what) {
   return ss.str();
 }
 
+// The nesting of a JSON document nadir reads: a case needs 4 levels (/buses/0/…), a sidecar 3.
+constexpr std::size_t kMaxJsonDepth = 64;
+
+/// Parses JSON refusing, while it parses, two things nlohmann accepts silently: a key repeated in
+/// one object (nlohmann keeps the last value, so `"H": 10, "H": 0.5` would mean H = 0.5 without a
+/// word) and nesting deeper than kMaxJsonDepth (10⁵ nested `[` must be an error, not a tree every
+/// later reader walks). Both are caught by the parser callback, which sees every event; the JSON
+/// path of the problem is rebuilt from a stack of open containers.
+json parse_json_checked(std::string_view text, const std::string& source) {
+  struct Level {
+    bool object = false;
+    long index = 0;       // arrays: position of the element being read
+    std::string key;      // objects: key of the member being read
+    std::set<std::string> keys;
+  };
+  std::vector<Level> open;
+  auto path = [&](std::size_t levels) {
+    std::string p;
+    for (std::size_t i = 0; i < levels; ++i)
+      p += "/" + (open[i].object ? open[i].key : std::to_string(open[i].index));
+    return p.empty() ? std::string("/") : p;
+  };
+  auto element_done = [&] {
+    if (!open.empty() && !open.back().object) ++open.back().index;
+  };
+  const json::parser_callback_t cb = [&](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        if (open.size() >= kMaxJsonDepth)
+          throw InputError(source + ": " + path(open.size()) + ": JSON nested deeper than " +
+                           std::to_string(kMaxJsonDepth) + " levels; a case file needs 4");
+        open.push_back(Level{event == json::parse_event_t::object_start, 0, {}, {}});
+        break;
+      case json::parse_event_t::key: {
+        Level& top = open.back();
+        top.key = parsed.get<std::string>();
+        if (!top.keys.insert(top.key).second)
+          throw InputError(source + ": " + path(open.size()) + ": key \"" + top.key +
+                           "\" appears twice in one object (the second value would silently "
+                           "replace the first); give each key once");
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        open.pop_back();
+        element_done();
+        break;
+      case json::parse_event_t::value: element_done(); break;
+    }
+    return true;
+  };
+  return json::parse(text.begin(), text.end(), cb);
+}
+
 json parse_json_text(std::string_view text, const std::string& source) {
   try {
-    return json::parse(text.begin(), text.end());
+    return parse_json_checked(text, source);
   } catch (const json::parse_error& e) {
     // Convert the byte offset into line:column so the message points at the token.
     std::size_t line = 1, col = 1;
@@ -402,11 +459,7 @@ Case read_case_json(const std::string& path) {
 }
 
 void write_case_json(const Case& c, const std::string& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw InputError("cannot write case file '" + path + "': " + std::strerror(errno));
-  out << case_to_json_text(c);
-  out.flush();
-  if (!out) throw InputError("cannot write case file '" + path + "': write failed");
+  write_output(path, case_to_json_text(c), "case file");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -553,7 +606,10 @@ void apply_dynamic_data(Case& c, const DynamicData& d, bool fill_missing) {
     if (!gen_buses.count(g.bus))
       throw InputError(g.origin + "/bus: bus " + std::to_string(g.bus) +
                        " has no generator in " + who + "; expected a generator bus");
-    per_gen[g.bus] = &g;
+    if (const auto [it, fresh] = per_gen.emplace(g.bus, &g); !fresh)
+      throw InputError(g.origin + "/bus: bus " + std::to_string(g.bus) +
+                       " is given a second time (first at " + it->second->origin +
+                       "); give each generator bus once");
   }
   std::map<int, const DynamicData::BusData*> per_bus;
   std::set<int> bus_ids;
@@ -561,7 +617,10 @@ void apply_dynamic_data(Case& c, const DynamicData& d, bool fill_missing) {
   for (const auto& b : d.buses) {
     if (!bus_ids.count(b.id))
       throw InputError(b.origin + "/id: bus " + std::to_string(b.id) + " does not exist in " + who);
-    per_bus[b.id] = &b;
+    if (const auto [it, fresh] = per_bus.emplace(b.id, &b); !fresh)
+      throw InputError(b.origin + "/id: bus " + std::to_string(b.id) +
+                       " is given a second time (first at " + it->second->origin +
+                       "); give each bus once");
   }
 
   auto resolve = [&](double& field, const std::optional<double>& own, const std::optional<double>& dflt,

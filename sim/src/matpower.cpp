@@ -28,6 +28,7 @@ struct Token {
   Tok kind;
   std::string text;
   int line;
+  bool glued = false;  ///< a ',' with a digit right before and after it: "90,5"
 };
 
 /// Splits the file into tokens; `%` starts a comment to the end of the line (outside strings).
@@ -83,7 +84,10 @@ class Lexer {
         out.push_back({Tok::String, std::string(s_.substr(b, i_ - b)), line_});
         ++i_;
       } else if (ch != '\0' && std::strchr(",;[]{}()=", ch)) {  // strchr finds the terminator for '\0'
-        out.push_back({Tok::Punct, std::string(1, ch), line_});
+        const bool glued = ch == ',' && i_ > 0 && i_ + 1 < s_.size() &&
+                           std::isdigit(static_cast<unsigned char>(s_[i_ - 1])) &&
+                           std::isdigit(static_cast<unsigned char>(s_[i_ + 1]));
+        out.push_back({Tok::Punct, std::string(1, ch), line_, glued});
         ++i_;
       } else {
         const unsigned char u = static_cast<unsigned char>(ch);
@@ -203,12 +207,16 @@ class Parser {
     m.line = open.line;
     std::vector<double> row;
     int row_line = 0;
+    std::string decimal_comma;            // "90,5" seen in the current row
+    std::vector<std::string> row_commas;  // per row: its first "90,5", or ""
     auto end_row = [&]() {
       if (!row.empty()) {
         m.rows.push_back(std::move(row));
         m.row_lines.push_back(row_line);
+        row_commas.push_back(decimal_comma);
         row.clear();
       }
+      decimal_comma.clear();
     };
     while (true) {
       const Token& t = next();
@@ -217,13 +225,18 @@ class Parser {
                          field + " opened here is never closed (missing '];')");
       if (t.kind == Tok::Punct && t.text == "]") {
         end_row();
+        check_width(m, field, row_commas);
         return m;
       }
       if (t.kind == Tok::Newline || (t.kind == Tok::Punct && t.text == ";")) {
         end_row();
         continue;
       }
-      if (t.kind == Tok::Punct && t.text == ",") continue;
+      if (t.kind == Tok::Punct && t.text == ",") {
+        if (t.glued && decimal_comma.empty() && !row.empty() && peek().kind == Tok::Number)
+          decimal_comma = number_text(row.back()) + "," + peek().text;
+        continue;
+      }
       if (t.kind == Tok::Number || t.kind == Tok::Ident || t.kind == Tok::String) {
         double x = 0.0;
         if (t.kind == Tok::String || !parse_number(t.text, x)) {
@@ -237,6 +250,47 @@ class Parser {
         continue;
       }
       fail(t, "unexpected token inside the matrix of " + field);
+    }
+  }
+
+  static std::string number_text(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.15g", v);
+    return buf;
+  }
+
+  // Every row of a MATLAB matrix has the same number of columns (MATLAB itself refuses anything
+  // else). A row with one more column than the others is most often a decimal comma, "90,5", read
+  // as two entries: every later column would be shifted, so the error names it.
+  void check_width(const MatpowerMatrix& m, const std::string& field,
+                   const std::vector<std::string>& row_commas) const {
+    if (m.rows.empty()) return;
+    std::map<std::size_t, std::size_t> count;  // width -> rows
+    for (const auto& r : m.rows) ++count[r.size()];
+    if (count.size() == 1) return;
+    std::size_t usual = 0, most = 0;
+    for (const auto& [w, n] : count)
+      if (n > most) {
+        usual = w;
+        most = n;
+      }
+    for (std::size_t r = 0; r < m.rows.size(); ++r) {
+      if (m.rows[r].size() == usual) continue;
+      std::string msg = path_ + ":" + std::to_string(m.row_lines[r]) + ": " + field + " row " +
+                        std::to_string(r + 1) + " has " + std::to_string(m.rows[r].size()) +
+                        " columns but " + std::to_string(most) + " of its " +
+                        std::to_string(m.rows.size()) + " rows have " + std::to_string(usual) +
+                        "; every row of a matrix needs the same number of columns";
+      if (!row_commas[r].empty())
+        msg += ". '" + row_commas[r] + "' looks like a decimal comma: MATPOWER files use '.' "
+               "for decimals and ',' or spaces between columns";
+      static const std::map<std::string, const char*> kColumns = {
+          {"mpc.bus", "bus_i type Pd Qd Gs Bs area Vm Va baseKV zone Vmax Vmin"},
+          {"mpc.gen", "bus Pg Qg Qmax Qmin Vg mBase status Pmax Pmin …"},
+          {"mpc.branch", "fbus tbus r x b rateA rateB rateC ratio angle status angmin angmax"}};
+      if (const auto it = kColumns.find(field); it != kColumns.end())
+        msg += std::string(" (columns: ") + it->second + ")";
+      throw InputError(msg);
     }
   }
 
@@ -283,6 +337,19 @@ int as_int(const MatpowerFile& f, const MatpowerMatrix& m, std::size_t r, std::s
   return static_cast<int>(v);
 }
 
+// MATPOWER reads a status > 0 as in service and ≤ 0 as out of service; NaN is neither, and
+// must not silently take a generator or branch out of the case.
+void need_status(const MatpowerFile& f, const MatpowerMatrix& m, std::size_t r, std::size_t col,
+                 const char* table) {
+  const double v = m.rows[r][col];
+  if (std::isfinite(v)) return;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  throw InputError(loc(f, m, r) + ": " + table + " row " + std::to_string(r + 1) + ", column " +
+                   std::to_string(col + 1) + " (status) = " + buf +
+                   " is not a status; expected 1 (in service) or 0 (out of service)");
+}
+
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read MATPOWER case '" + path + "': " + std::strerror(errno));
@@ -294,6 +361,7 @@ std::string read_text(const std::string& path) {
 }  // namespace
 
 MatpowerFile parse_matpower(std::string_view text, const std::string& path) {
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // a UTF-8 byte-order mark
   MatpowerFile f = Parser(Lexer(text, path).run(), path).run();
   if (f.version.empty())
     throw InputError(path + ": no mpc.version; expected a MATPOWER case file of format version 2 "
@@ -364,6 +432,7 @@ Case matpower_to_case(const MatpowerFile& f, const std::string& sidecar_path) {
     Generator g;
     g.origin = loc(f, f.gen, r);
     g.bus = as_int(f, f.gen, r, 0, "mpc.gen", "bus");
+    need_status(f, f.gen, r, 7, "mpc.gen");
     if (!(row[7] > 0.0)) {
       dropped_gens.push_back(f.gen.row_lines[r]);
       continue;
@@ -390,6 +459,7 @@ Case matpower_to_case(const MatpowerFile& f, const std::string& sidecar_path) {
     l.origin = loc(f, f.branch, r);
     l.from = as_int(f, f.branch, r, 0, "mpc.branch", "fbus");
     l.to = as_int(f, f.branch, r, 1, "mpc.branch", "tbus");
+    need_status(f, f.branch, r, 10, "mpc.branch");
     if (!(row[10] > 0.0)) {
       dropped_branches.push_back(f.branch.row_lines[r]);
       continue;

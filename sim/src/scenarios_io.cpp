@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <fstream>
@@ -25,6 +26,7 @@
 #include <unistd.h>
 
 #include "nadir/sim/error.hpp"
+#include "nadir/sim/output_file.hpp"
 #include "nadir/sim/scenarios.hpp"
 
 namespace nadir::sim {
@@ -342,7 +344,8 @@ std::unique_ptr<ScenarioSource> read_csv(const std::string& path, std::string te
   std::vector<long> first_line;     // line of each scenario's first row, for messages
   long q = 0;
   long line_no = 0;
-  std::size_t pos = 0;
+  // A UTF-8 byte-order mark (spreadsheets write one) is skipped, not read as part of a field.
+  std::size_t pos = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
   bool header_done = false;
   std::string_view all(text);
   std::vector<std::string_view> f;
@@ -454,16 +457,46 @@ void check_write_range(const ScenarioSource& source, long first, long count) {
                      std::to_string(source.count() - 1));
 }
 
-std::ofstream open_out(const std::string& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out)
-    throw InputError("cannot open '" + path + "' for writing: " + std::strerror(errno));
-  return out;
+std::string npy_header(long count, long n, int c) {
+  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" +
+                       std::to_string(count) + ", " + std::to_string(n) + ", " +
+                       std::to_string(c) + "), }";
+  // Magic (6) + version (2) + length (2) + header + '\n' padded to a multiple of 64 bytes.
+  const std::size_t unpadded = 10 + header.size() + 1;
+  header.append((64 - unpadded % 64) % 64, ' ');
+  header.push_back('\n');
+  return header;
 }
 
-void finish_out(std::ofstream& out, const std::string& path) {
-  out.flush();
-  if (!out) throw InputError("writing '" + path + "' failed: " + std::strerror(errno));
+long digits(long v) {
+  long d = 1;
+  while (v >= 10) {
+    v /= 10;
+    ++d;
+  }
+  return d;
+}
+
+std::string gib(long long bytes) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3g GiB", static_cast<double>(bytes) / static_cast<double>(1LL << 30));
+  return buf;
+}
+
+// Opens the output and refuses, before writing a byte, a file larger than the cap or than the
+// free space of its file system (a device or pipe has no such limit).
+void check_scenario_file(const std::string& path, long long bytes, bool estimate) {
+  const OutputTarget target = resolve_output(path, "scenario file");
+  const std::string size = (estimate ? "up to " : "") + std::to_string(bytes) + " bytes (" + gib(bytes) + ")";
+  if (target.kind != OutputKind::kAtomic) return;
+  if (bytes > kMaxScenarioFileBytes)
+    throw InputError("cannot write scenario file '" + path + "': it would hold " + size +
+                     ", above the limit of " + gib(kMaxScenarioFileBytes) +
+                     "; write fewer scenarios (--scenarios) or a shorter horizon");
+  const long long free = free_bytes_for(target);
+  if (free >= 0 && bytes > free)
+    throw InputError("cannot write scenario file '" + path + "': it would hold " + size +
+                     " but its file system has " + std::to_string(free) + " bytes free");
 }
 
 }  // namespace
@@ -506,29 +539,23 @@ void write_scenarios_npy(const std::string& path, const ScenarioSource& source, 
   check_write_range(source, first, count);
   const long n = source.steps();
   const int c = source.channels();
-  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" +
-                       std::to_string(count) + ", " + std::to_string(n) + ", " +
-                       std::to_string(c) + "), }";
-  // Magic (6) + version (2) + length (2) + header + '\n' padded to a multiple of 64 bytes.
-  const std::size_t unpadded = 10 + header.size() + 1;
-  header.append((64 - unpadded % 64) % 64, ' ');
-  header.push_back('\n');
-  std::ofstream out = open_out(path);
-  out.write("\x93NUMPY\x01\x00", 8);
-  const unsigned char len[2] = {static_cast<unsigned char>(header.size() & 0xFF),
-                                static_cast<unsigned char>(header.size() >> 8)};
-  out.write(reinterpret_cast<const char*>(len), 2);
-  out.write(header.data(), static_cast<std::streamsize>(header.size()));
+  const std::string header = npy_header(count, n, c);
+  check_scenario_file(path, scenario_file_bytes(path, source, first, count), false);
+  OutputFile out(path, "scenario file");
+  out.write(std::string_view("\x93NUMPY\x01\x00", 8));
+  const char len[2] = {static_cast<char>(header.size() & 0xFF), static_cast<char>(header.size() >> 8)};
+  out.write(std::string_view(len, 2));
+  out.write(header);
   const long chunk = std::max(1L, (1L << 17) / c);
   std::vector<double> buf(static_cast<std::size_t>(chunk) * c);
   for (long s = first; s < first + count; ++s)
     for (long k0 = 0; k0 < n; k0 += chunk) {
       const long len_k = std::min(chunk, n - k0);
       source.fill(s, k0, len_k, buf);
-      out.write(reinterpret_cast<const char*>(buf.data()),
-                static_cast<std::streamsize>(len_k * c * sizeof(double)));
+      out.write(std::string_view(reinterpret_cast<const char*>(buf.data()),
+                                 static_cast<std::size_t>(len_k) * c * sizeof(double)));
     }
-  finish_out(out, path);
+  out.commit();
 }
 
 void write_scenarios_csv(const std::string& path, const ScenarioSource& source, long first,
@@ -536,11 +563,12 @@ void write_scenarios_csv(const std::string& path, const ScenarioSource& source, 
   check_write_range(source, first, count);
   const long n = source.steps();
   const int c = source.channels();
-  std::ofstream out = open_out(path);
+  check_scenario_file(path, scenario_file_bytes(path, source, first, count), true);
+  OutputFile out(path, "scenario file");
   std::string line = "scenario,step";
   for (int ch = 0; ch < c; ++ch) line += ",w_" + std::to_string(ch);
   line += '\n';
-  out << line;
+  out.write(line);
   const long chunk = std::max(1L, (1L << 14) / c);
   std::vector<double> buf(static_cast<std::size_t>(chunk) * c);
   std::string text;
@@ -564,9 +592,26 @@ void write_scenarios_csv(const std::string& path, const ScenarioSource& source, 
         }
         text.push_back('\n');
       }
-      out.write(text.data(), static_cast<std::streamsize>(text.size()));
+      out.write(text);
     }
-  finish_out(out, path);
+  out.commit();
+}
+
+long long scenario_file_bytes(const std::string& path, const ScenarioSource& source, long first,
+                              long count) {
+  const long long n = source.steps(), c = source.channels();
+  const bool npy = path.size() >= 4 && path.compare(path.size() - 4, 4, ".npy") == 0;
+  // Saturates instead of overflowing: anything near the limit is refused anyway.
+  const long long cap = std::numeric_limits<long long>::max() / 4;
+  auto mul = [&](long long a, long long b) { return a != 0 && b > cap / a ? cap : a * b; };
+  if (npy) {
+    const long long header = 10 + static_cast<long long>(npy_header(count, n, static_cast<int>(c)).size());
+    return std::min(cap, header + mul(mul(count, n), c * 8));
+  }
+  // CSV, an upper bound: every value takes at most 24 characters with its comma
+  // ("-1.2345678901234567e-308,"), the indices their digits.
+  const long long row = digits(first + count) + 1 + digits(n) + c * 25 + 1;
+  return std::min(cap, 14 + 5 * c + mul(mul(count, n), row));
 }
 
 void write_scenarios(const std::string& path, const ScenarioSource& source, long first, long count) {

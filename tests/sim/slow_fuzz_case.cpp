@@ -294,5 +294,53 @@ TEST(FuzzCase, SidecarReaderAcceptsOrThrowsInputErrorOnMutatedSidecars) {
       0x5EED0003);
 }
 
+// Deep nesting (issue 19, class 4): a number of a valid file replaced by itself inside k nested
+// brackets, k up to 10^5. Every input must be accepted or refused with InputError (a depth limit
+// in the JSON reader, iterative cell skipping in the MATPOWER reader), never a stack overflow.
+std::string nest_a_number(std::mt19937_64& rng, const std::string& s, char open, char close) {
+  static const long kDepths[] = {1, 2, 3, 10, 63, 64, 65, 200, 1000, 100000};
+  const long k = std::uniform_int_distribution<int>(0, 3)(rng) == 0
+                     ? kDepths[std::uniform_int_distribution<std::size_t>(0, std::size(kDepths) - 1)(rng)]
+                     : std::uniform_int_distribution<long>(1, 80)(rng);
+  std::size_t at = s.find_first_of("0123456789", std::uniform_int_distribution<std::size_t>(0, s.size() - 1)(rng));
+  if (at == std::string::npos) at = s.find_first_of("0123456789");
+  std::size_t end = at;
+  while (end < s.size() && ((s[end] >= '0' && s[end] <= '9') || s[end] == '.')) ++end;
+  return s.substr(0, at) + std::string(static_cast<std::size_t>(k), open) + s.substr(at, end - at) +
+         std::string(static_cast<std::size_t>(k), close) + s.substr(end);
+}
+
+TEST(FuzzCase, DeeplyNestedInputsAreAcceptedOrRefusedWithInputError) {
+  const fs::path src = source_dir();
+  const auto json = seeds({src / "cases/ieee9.json", src / "tests/bad_inputs/files/good3.json"});
+  const auto mp = seeds({src / "tests/bad_inputs/files/good3.m", nadir::test::matpower_case("case9.m")});
+  ASSERT_EQ(json.size(), 2u);
+  ASSERT_EQ(mp.size(), 2u);
+  const std::string good3 = read_text(src / "tests/bad_inputs/files/good3.m");
+  const MatpowerFile base = parse_matpower(good3, "good3.m");
+  const std::string sidecar = R"({"generators": [{"bus": 1, "H": 10}, {"bus": 2, "H": 5}], "buses": [{"id": 3, "D_L": 25}]})";
+  run_all(
+      "deep json case", 10000,
+      [&](std::mt19937_64& rng, long i) {
+        const bool obj = i % 3 == 0;
+        std::string t = nest_a_number(rng, json[static_cast<std::size_t>(i) % json.size()], obj ? '{' : '[', obj ? '}' : ']');
+        return t;
+      },
+      [](const std::string& text) { validate_case(parse_case_json(text, "<deep>.json")); }, 0x5EED0004);
+  run_all(
+      "deep sidecar", 10000, [&](std::mt19937_64& rng, long) { return nest_a_number(rng, sidecar, '[', ']'); },
+      [&](const std::string& text) {
+        Case c = matpower_to_case(base);
+        apply_dynamic_data(c, parse_sidecar(text, "<deep>.json"), true);
+      },
+      0x5EED0005);
+  run_all(
+      "deep matpower", 10000,
+      [&](std::mt19937_64& rng, long i) {
+        return nest_a_number(rng, mp[static_cast<std::size_t>(i) % mp.size()], i % 2 ? '{' : '[', i % 2 ? '}' : ']');
+      },
+      [](const std::string& text) { validate_case(matpower_to_case(parse_matpower(text, "<deep>.m"))); }, 0x5EED0006);
+}
+
 }  // namespace
 }  // namespace nadir::sim

@@ -365,4 +365,52 @@ TEST(Settings, BadValuesAndTargetsAreRefusedWithTheRule) {
   EXPECT_CONTAINS(message_of([&] { apply_setting(c, "f_s=nan"); }), "finite");
 }
 
+
+// ---- issue 19: what nlohmann accepts silently is refused while parsing -------------------------
+
+TEST(JsonCaseBadInput, ARepeatedKeyIsRefusedWithItsJsonPath) {
+  const std::string text = R"({"format": "nadir-case", "version": 1,
+    "generators": [{"bus": 1, "Pg": 0}, {"bus": 2, "H": 10, "H": 0.5}]})";
+  const std::string msg = message_of([&] { parse_case_json(text, "dup.json"); });
+  EXPECT_CONTAINS(msg, "dup.json: /generators/1/H: key \"H\" appears twice");
+  EXPECT_CONTAINS(msg, "silently replace");
+  const std::string top = message_of([&] { parse_case_json(R"({"version": 1, "version": 2})", "t.json"); });
+  EXPECT_CONTAINS(top, "t.json: /version: key \"version\" appears twice");
+}
+
+TEST(JsonCaseBadInput, DeepNestingIsRefusedWithoutBuildingTheTree) {
+  for (const std::string& text : {std::string(100000, '[') + std::string(100000, ']'),
+                                  [] {
+                                    std::string s;
+                                    for (int i = 0; i < 100000; ++i) s += "{\"a\":";
+                                    return s + "1" + std::string(100000, '}');
+                                  }()}) {
+    const std::string msg = message_of([&] { parse_case_json(text, "deep.json"); });
+    EXPECT_CONTAINS(msg, "deep.json: ");
+    EXPECT_CONTAINS(msg, "JSON nested deeper than 64 levels");
+    const std::string side = message_of([&] { parse_sidecar(text, "deep_dyn.json"); });
+    EXPECT_CONTAINS(side, "JSON nested deeper than 64 levels");
+  }
+}
+
+TEST(JsonCase, AUtf8ByteOrderMarkIsAccepted) {
+  const Case plain = parse_case_json(case_to_json_text(builtin_case("smib")), "smib.json");
+  const Case bom = parse_case_json("\xEF\xBB\xBF" + case_to_json_text(builtin_case("smib")), "smib.json");
+  EXPECT_TRUE(plain == bom);
+}
+
+TEST(Sidecar, AGeneratorOrBusGivenTwiceIsRefused) {
+  Case c = builtin_case("ieee9");
+  const std::string gen = message_of([&] {
+    apply_dynamic_data(c, parse_sidecar(R"({"generators": [{"bus": 2, "H": 1}, {"bus": 2, "H": 3}]})", "d.json"),
+                       false);
+  });
+  EXPECT_CONTAINS(gen, "d.json: /generators/1/bus: bus 2 is given a second time (first at d.json: /generators/0)");
+  const std::string bus = message_of([&] {
+    apply_dynamic_data(c, parse_sidecar(R"({"buses": [{"id": 5, "D_L": 1}, {"id": 5, "D_L": 2}]})", "b.json"),
+                       false);
+  });
+  EXPECT_CONTAINS(bus, "b.json: /buses/1/id: bus 5 is given a second time");
+}
+
 }  // namespace

@@ -275,4 +275,37 @@ TEST(MatpowerBadInput, MissingFileNamesThePath) {
   EXPECT_CONTAINS(message_of([] { import_matpower("/nonexistent/case.m"); }), "/nonexistent/case.m");
 }
 
+
+// ---- issue 19: rows of one width, statuses that are numbers, a byte-order mark ---------------------
+
+TEST(MatpowerBadInput, ARowWithADecimalCommaIsRefusedNamingIt) {
+  // Bus row 2 (line 10) with Pd written "20,5": 14 columns where the others have 13.
+  const std::string text = with_line(kFourBus, 10, "\t2\t2\t20,5\t5\t0\t0\t1\t1\t0\t230\t1\t1.1\t0.9;");
+  const std::string msg = message_of([&] { parse_matpower(text, "comma.m"); });
+  EXPECT_CONTAINS(msg, "comma.m:10: mpc.bus row 2 has 14 columns but 3 of its 4 rows have 13");
+  EXPECT_CONTAINS(msg, "'20,5' looks like a decimal comma");
+}
+
+TEST(MatpowerBadInput, RowsOfDifferentWidthsAreRefused) {
+  const std::string text = with_line(kFourBus, 17, "\t2\t70\t0\t100\t-100\t1.01\t100\t1\t200\t0\t7;");
+  const std::string msg = message_of([&] { parse_matpower(text, "wide.m"); });
+  EXPECT_CONTAINS(msg, "wide.m:17: mpc.gen row 2 has 11 columns but 2 of its 3 rows have 10");
+  EXPECT_EQ(msg.find("decimal comma"), std::string::npos) << msg;
+}
+
+TEST(MatpowerBadInput, ANanStatusIsAnErrorNotOutOfService) {
+  const std::string gen = message_of(
+      [&] { import_text(with_line(kFourBus, 16, "\t1\t70\t0\t100\t-100\t1.02\t100\tNaN\t200\t0;")); });
+  EXPECT_CONTAINS(gen, "four.m:16: mpc.gen row 1, column 8 (status) = nan is not a status");
+  const std::string br = message_of(
+      [&] { import_text(with_line(kFourBus, 22, "\t1\t2\t0.01\t0.1\t0.02\t0\t0\t0\t0\t0\tNaN\t-360\t360;")); });
+  EXPECT_CONTAINS(br, "four.m:22: mpc.branch row 1, column 11 (status) = nan is not a status");
+}
+
+TEST(Matpower, AUtf8ByteOrderMarkIsAccepted) {
+  const Case plain = import_text(kFourBus), bom = import_text("\xEF\xBB\xBF" + std::string(kFourBus));
+  EXPECT_EQ(plain.buses.size(), bom.buses.size());
+  EXPECT_EQ(plain.lines.size(), bom.lines.size());
+}
+
 }  // namespace

@@ -297,5 +297,58 @@ TEST_F(ScenarioFiles, MalformedCsvGivesFileAndLine) {
   expect_input_error([&] { read_scenarios_file(path("empty.csv"), 1, 1); }, {"empty.csv", "no scenario rows"});
 }
 
+
+// Issue 19, class 4: a header's shape is a claim, checked against the bytes the file holds before
+// anything is allocated (a 144-byte file claiming 10^12 scenarios is refused, not allocated).
+TEST_F(ScenarioFiles, NpyHeaderClaimingAHugeShapeIsRefusedBeforeAllocating) {
+  const std::string file = npy_bytes("<f8", "(1000000000000, 3, 2)", nullptr, 0);
+  write_text("huge.npy", file);
+  EXPECT_LE(file.size(), 144u);
+  expect_input_error([&] { read_scenarios_file(path("huge.npy"), 2, 3); },
+                     {"huge.npy", "truncated .npy data", "1000000000000 × 48 bytes", "the file has 0"});
+  // Overflowing products are caught as well (q·N·c·8 beyond 2^64).
+  write_text("overflow.npy", npy_bytes("<f8", "(9223372036854775807, 3, 2)", nullptr, 0));
+  expect_input_error([&] { read_scenarios_file(path("overflow.npy"), 2, 3); }, {"truncated .npy data"});
+}
+
+TEST_F(ScenarioFiles, ACsvWithAUtf8ByteOrderMarkReadsAsWithout) {
+  const std::string body = "scenario,step,w_0,w_1\n0,0,0.5,-0.25\n0,1,1,0\n";
+  write_text("plain.csv", body);
+  write_text("bom.csv", "\xEF\xBB\xBF" + body);
+  expect_bitwise_equal(all_values(*read_scenarios_file(path("bom.csv"), 2, 2)),
+                       all_values(*read_scenarios_file(path("plain.csv"), 2, 2)));
+}
+
+// Issue 19, class 6: sizes beyond the cap (or the free space) are refused before a byte is
+// written, and a written file appears only once complete (temporary file + rename).
+TEST_F(ScenarioFiles, WritingMoreThanTheCapIsRefusedAndLeavesNothing) {
+  const auto src = random_source(1L << 20, 4096, 9);  // 2^20 × 4096 × 9 × 8 B = 288 GiB
+  EXPECT_GT(scenario_file_bytes(path("big.npy"), *src, 0, src->count()), kMaxScenarioFileBytes);
+  expect_input_error([&] { write_scenarios(path("big.npy"), *src, 0, src->count()); },
+                     {"big.npy", "bytes", "above the limit of 16 GiB"});
+  expect_input_error([&] { write_scenarios(path("big.csv"), *src, 0, src->count()); },
+                     {"big.csv", "up to", "above the limit of 16 GiB"});
+  EXPECT_TRUE(fs::is_empty(dir_)) << "nothing written, not even a temporary file";
+}
+
+TEST_F(ScenarioFiles, WrittenFilesAreCompleteAndNoTemporaryFileRemains) {
+  const auto src = random_source(3, 5, 2);
+  write_text("old.npy", "an older file");
+  write_scenarios(path("old.npy"), *src, 0, 3);
+  expect_bitwise_equal(all_values(*read_scenarios_file(path("old.npy"), 2, 5)), all_values(*src));
+  EXPECT_EQ(fs::file_size(path("old.npy")),
+            static_cast<std::uintmax_t>(scenario_file_bytes(path("old.npy"), *src, 0, 3)));
+  write_scenarios(path("new.csv"), *src, 0, 3);
+  EXPECT_LE(fs::file_size(path("new.csv")),
+            static_cast<std::uintmax_t>(scenario_file_bytes(path("new.csv"), *src, 0, 3)))
+      << "the CSV size estimate is an upper bound";
+  long files = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    ++files;
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(files, 2);
+}
+
 }  // namespace
 }  // namespace nadir::sim

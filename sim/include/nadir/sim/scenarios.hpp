@@ -112,6 +112,16 @@ void write_scenarios_npy(const std::string& path, const ScenarioSource& source, 
 void write_scenarios_csv(const std::string& path, const ScenarioSource& source, long first,
                          long count);
 
+/// Largest scenario file the writers produce (16 GiB): a larger one, or one larger than the free
+/// space of the target's file system, is refused before a byte is written. Devices and pipes
+/// (/dev/null, `>(…)`) have no limit. Files are written through a temporary file and renamed
+/// (output_file.hpp), so an interrupted or failed write never leaves a corrupt file in place.
+inline constexpr long long kMaxScenarioFileBytes = 16LL << 30;
+
+/// Bytes write_scenarios would write for `path` (.npy: exactly; CSV: an upper bound).
+long long scenario_file_bytes(const std::string& path, const ScenarioSource& source, long first,
+                              long count);
+
 /// Writes .npy when path ends in ".npy", CSV otherwise (what `--write-scenarios` does).
 void write_scenarios(const std::string& path, const ScenarioSource& source, long first, long count);
 
