@@ -3,10 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <span>
 #include <utility>
+
+#include <unistd.h>
 
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/risk.hpp"
@@ -51,6 +55,20 @@ void BisectOptions::validate_options(long Q) const {
   if (refine_lanes < 8 || refine_lanes > 256)
     throw OptionError("BisectOptions.refine_lanes = " + std::to_string(refine_lanes) +
                       ": must lie in 8 … 256 (lanes a refinement level fills; default 16)");
+  // --all keeps T(i) for every scenario (and each refinement): 24 bytes per scenario.
+  if (naive) require_memory(24.0 * static_cast<double>(Q), "every scenario's threshold (--all) for Q = " + std::to_string(Q));
+}
+
+void require_memory(double bytes, const std::string& what) {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0) return;  // unknown: let the allocation decide
+  const double have = static_cast<double>(pages) * static_cast<double>(page);
+  if (bytes > have) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%.3g GB, more than this machine's %.3g GB of memory", bytes / 1e9,
+                  have / 1e9);
+    throw InputError(what + " needs " + buf + "; use fewer scenarios");
+  }
 }
 
 namespace {
@@ -219,9 +237,12 @@ class Refiner {
       if (bound_.size() >= keep) {
         std::nth_element(bound_.begin(), bound_.begin() + static_cast<long>(keep - 1), bound_.end());
         const auto kth = bound_[keep - 1];
+        long relied = -1;  // the last scenario among the `keep` smallest bounds
+        for (std::size_t j = 0; j < keep; ++j) relied = std::max(relied, bound_[j].second);
         for (Open& o : open_)
           if (std::make_pair(o.b.lo, o.b.scenario) > kth) {
             finished_.emplace_back(o.b.scenario, -1);  // stopped: T not computed
+            pruned_.emplace_back(o.b.scenario, relied);
             o.b.hi = o.b.lo;                            // (removed below)
           }
         std::erase_if(open_, [](const Open& o) { return o.b.hi <= o.b.lo; });
@@ -272,6 +293,15 @@ class Refiner {
   // (scenario, T) of the refinements finished (T = −1: stopped) since the last call.
   std::vector<std::pair<long, long long>> take_finished() { return std::exchange(finished_, {}); }
 
+  // The smallest scenario whose refinement is open (LONG_MAX: none).
+  long first_open() const {
+    long first = std::numeric_limits<long>::max();
+    for (const Open& o : open_) first = std::min(first, o.b.scenario);
+    return first;
+  }
+  // (scenario, r) of every refinement stopped because its scenario could not be among the kept
+  // thresholds, r the last scenario whose bound that decision used.
+  const std::vector<std::pair<long, long>>& pruned() const { return pruned_; }
   // The breaks seen so far, in the order they were seen (which depends only on results).
   const std::vector<RefinementBreak>& breaks() const { return breaks_; }
 
@@ -300,9 +330,28 @@ class Refiner {
   double eps_;
   std::vector<Open> open_;
   std::vector<std::pair<long, long long>> finished_;
+  std::vector<std::pair<long, long>> pruned_;
   std::vector<RefinementBreak> breaks_;
   Kept bound_;
 };
+
+// After an interruption: the number N of leading scenarios 0 … N−1 whose answer is known, so that
+// μ̂ is exactly their scenario solution μ*_N. Every scenario below `start` was checked at the
+// bound of its round; N stops at the first whose refinement is still open and at the first whose
+// refinement was cut off by a bound that needed a scenario ≥ N (for scenarios 0 … N−1 alone that
+// bound may not hold).
+long completed_prefix(long start, const Refiner& refiner) {
+  long n = std::min(start, refiner.first_open());
+  for (bool again = true; again;) {
+    again = false;
+    for (const auto& [sc, relied] : refiner.pruned())
+      if (sc < n && relied >= n) {
+        n = sc;
+        again = true;
+      }
+  }
+  return n;
+}
 
 // Rounds of at least this many scenarios are checked beside the refinement levels of earlier
 // falsifiers, at the bound known then (a level is one lane vector; such a round is 8 or more).
@@ -316,32 +365,57 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
   if (checker.source().count() < Q)
     throw InputError("the scenario set holds " + std::to_string(checker.source().count()) +
                      " scenarios but Q = " + std::to_string(Q) + " were asked for");
+  // Copies of the checkers that poll the stop flag inside every simulation, so that an interrupt
+  // takes effect within a few samples of work, not at the end of a round of refinements.
+  std::unique_ptr<Checker> own_checker, own_validation;
+  if (stop) {
+    CheckOptions co = checker.options();
+    co.stop = stop;
+    own_checker = std::make_unique<Checker>(checker.model(), checker.program(), checker.source(), co);
+    if (validation_checker) {
+      CheckOptions vo = validation_checker->options();
+      vo.stop = stop;
+      own_validation = std::make_unique<Checker>(validation_checker->model(), validation_checker->program(),
+                                                 validation_checker->source(), vo);
+    }
+  }
+  const Checker& ch = own_checker ? *own_checker : checker;
+  const Checker* vch = own_validation ? own_validation.get() : validation_checker;
+  auto stopped = [&] { return stop && stop->load(); };
   BisectSummary out;
   out.Q = Q;
   const Grid grid = make_grid(options.mu_max, options.tol);
   out.grid_step = grid.h;
-  out.full_pass_steps = static_cast<long long>(Q) * checker.options().euler.steps;
+  out.full_pass_steps = static_cast<long long>(Q) * ch.options().euler.steps;
   CheckCounters counters;
   auto run = [&](std::span<const sim::LaneJob> jobs, std::span<CheckResult> res) {
-    const CheckCounters c = checker.check(jobs, res);
-    counters.simulations += c.simulations;
-    counters.scenario_steps += c.scenario_steps;
+    counters += ch.check(jobs, res);
   };
   auto finish_counts = [&] {
     out.simulations = counters.simulations;
     out.scenario_steps = counters.scenario_steps;
+    out.diverged = counters.diverged;
+    out.solver_failures = counters.solver_failures;
   };
 
   // μ = 0: the undisturbed system (x stays at the equilibrium) must meet the spec. It is run to
   // the end, for the value of every sub-formula there.
   std::vector<double> zero_subformulas;
   {
-    const TrajectoryResult z = simulate_to_end(checker, {0, 0.0});
+    const TrajectoryResult z = simulate_to_end(ch, {0, 0.0});
     const CheckResult& r = z.verdict;
     counters.simulations += 1;
     counters.scenario_steps += std::max(0L, r.samples - 1);
+    counters.diverged += r.status == "diverged";
+    counters.solver_failures += r.solver_failed();
     zero_subformulas = z.subformula_rho;
     out.at_zero = r;
+    if (r.interrupted() || stopped()) {
+      out.status = BisectStatus::kInterrupted;
+      out.mu_star = options.mu_max;
+      finish_counts();
+      return out;
+    }
     if (!r.feasible) {
       out.status = BisectStatus::kInfeasibleAtZero;
       out.mu_star = 0.0;
@@ -350,7 +424,7 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
     }
   }
 
-  const double eps = checker.options().eps;
+  const double eps = ch.options().eps;
   AtZero zero;  // ρ − ε of the undisturbed system and of its sub-formulas (the secant's intercepts)
   zero.g = out.at_zero.rho_lower - eps;
   for (double v : zero_subformulas) zero.sub.push_back(v - eps);
@@ -393,13 +467,18 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
     shared->offer(own, grid.mu(own));
   };
   bool interrupted = false;
+  std::vector<long long> refined_at;  // the grid index of each entry of out.refined
 
   Refiner refiner(grid, options, zero, eps);
   std::vector<sim::LaneJob> jobs;
   std::vector<CheckResult> res;
+  // One check of `jobs`; false when the stop flag cut it short: its verdicts then mean nothing
+  // and are not used.
   auto check = [&] {
     res.assign(jobs.size(), CheckResult{});
     run(jobs, res);
+    if (stopped()) interrupted = true;
+    return !interrupted;
   };
   if (options.naive) {
     out.mu_i.assign(static_cast<std::size_t>(Q), options.mu_max);
@@ -407,27 +486,32 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
       const long end = std::min<long>(Q, start + options.round_size);
       jobs.clear();
       for (long i = start; i < end; ++i) jobs.push_back({i, options.mu_max});
-      check();
+      if (!check()) break;
       for (std::size_t j = 0; j < jobs.size(); ++j)
         if (!res[j].feasible) {
           refiner.add({jobs[j].scenario, grid.top, res[j]});
           ++out.refinements;
         }
-      while (!refiner.idle()) {
+      while (!refiner.idle() && !interrupted) {
         jobs.clear();
         refiner.probes(nullptr, keep, jobs);
-        check();
+        if (!check()) break;
         ++out.refinement_levels;
         refiner.update(res);
       }
+      // A block the stop flag cut short is dropped whole (its scenarios keep no threshold).
+      if (interrupted) break;
       for (const auto& [sc, t] : refiner.take_finished()) {
         out.mu_i[static_cast<std::size_t>(sc)] = grid.mu(t);
         insert_best(t, sc);
         out.refined.emplace_back(sc, grid.mu(t));
+        refined_at.push_back(t);
       }
+      out.checked = end;
       if (progress) progress(end, Q, grid.mu(mu_hat_index()));
-      if (stop && stop->load()) interrupted = true;
     }
+    // Thresholds only for the blocks that completed.
+    if (interrupted) out.mu_i.resize(static_cast<std::size_t>(out.checked));
   } else {
     // Rounds of sizes 1, 2, 4, … round_size, each checked at the bound of that moment; small
     // rounds wait for the refinements before them (the bound drops fast), large ones are checked
@@ -439,22 +523,23 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
         if (t < 0) continue;  // stopped: it cannot be among the kept thresholds
         insert_best(t, sc);
         out.refined.emplace_back(sc, grid.mu(t));
+        refined_at.push_back(t);
       }
       offer_bound();  // when the keep-th smallest dropped
     };
-    while ((start < Q && !interrupted) || !refiner.idle()) {
+    while (((start < Q) || !refiner.idle()) && !interrupted) {
       jobs.clear();
       refiner.probes(&best, keep, jobs);
       collect();
       const std::size_t nprobe = jobs.size();
       // (The plain octasection keeps the strictly sequential pass: its counts are the reference.)
       const bool ride_along = options.refinement == Refinement::kSecant && size >= kRideAlong;
-      const bool round = start < Q && !interrupted && (nprobe == 0 || ride_along);
+      const bool round = start < Q && (nprobe == 0 || ride_along);
       const long long hat = round ? round_index() : grid.top;
       const long end = round ? std::min<long>(Q, start + size) : start;
       for (long i = start; i < end; ++i) jobs.push_back({i, grid.mu(hat)});
       if (jobs.empty()) continue;  // every open refinement was stopped
-      check();
+      if (!check()) break;  // neither this level nor this round counts
       if (nprobe > 0) {
         ++out.refinement_levels;
         refiner.update(std::span<const CheckResult>(res.data(), nprobe));
@@ -470,11 +555,17 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
         start = end;
         size = std::min<long>(2 * size, options.round_size);
         if (progress) progress(start, Q, grid.mu(mu_hat_index()));
-        // On a stop, no further round; the refinements under way finish (μ̂ then bounds μ*_Q).
-        if (stop && stop->load()) interrupted = true;
       }
     }
+    out.checked = interrupted ? completed_prefix(start, refiner) : Q;
+    if (interrupted) {
+      // μ̂ of the scenarios 0 … checked−1 alone: their thresholds, none of a later scenario.
+      best.clear();
+      for (std::size_t j = 0; j < out.refined.size(); ++j)
+        if (out.refined[j].first < out.checked) insert_best(refined_at[j], out.refined[j].first);
+    }
   }
+  if (!interrupted) out.checked = Q;
 
   out.breaks = refiner.breaks();
 
@@ -512,35 +603,46 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
       if (jobs[j].scenario == out.critical_scenario && jobs[j].mu == out.mu_star) critical_run = res[j];
     }
     out.audit.passed = out.audit.infeasible_mu.empty();
+    if (stopped()) {  // an audit cut short proves nothing: no convex bound
+      out.audit = AuditResult{};
+      critical_run.reset();
+      interrupted = true;
+    }
   }
 
   // Binding requirement: the critical scenario at μ*, run to the end. A check that ran all its
   // samples (a feasible verdict the monitor could only give at the end) is that run already.
   if (out.critical_scenario >= 0) {
-    const long all_samples = checker.options().euler.steps + 1;
+    const long all_samples = ch.options().euler.steps + 1;
     if (critical_run && critical_run->samples == all_samples) {
       out.critical_at_mu_star = *critical_run;
     } else {
-      CheckOptions full = checker.options();
+      CheckOptions full = ch.options();
       full.early_stop = false;
-      const Checker full_checker(checker.model(), checker.program(), checker.source(), full);
+      const Checker full_checker(ch.model(), ch.program(), ch.source(), full);
       const sim::LaneJob job{out.critical_scenario, out.mu_star};
       CheckResult r;
-      const CheckCounters c = full_checker.check(std::span<const sim::LaneJob>(&job, 1),
-                                                 std::span<CheckResult>(&r, 1));
-      counters.simulations += c.simulations;
-      counters.scenario_steps += c.scenario_steps;
+      counters += full_checker.check(std::span<const sim::LaneJob>(&job, 1), std::span<CheckResult>(&r, 1));
       out.critical_at_mu_star = r;
+      if (r.interrupted()) interrupted = true;
     }
   }
+  if (interrupted) out.status = BisectStatus::kInterrupted;
 
-  // Risk (docs/method.md §7).
-  out.eps_nonconvex = out.support_size == 0 ? eps_nonconvex(0, Q, options.beta)
-                                            : eps_nonconvex(out.support_size, Q, options.beta);
+  // Risk (docs/method.md §7), for the scenarios whose answer is known: after an interruption μ̂
+  // is the scenario solution of those `checked` scenarios alone, and the bound is theirs.
+  const long q_risk = out.checked;
+  out.risk_Q = q_risk;
+  if (q_risk >= 1) {
+    const long k = std::min<long>(out.support_size, q_risk);
+    out.eps_nonconvex = eps_nonconvex(k, q_risk, options.beta);
+  } else {
+    out.eps_nonconvex = 1.0;  // nothing checked: no statement
+  }
   // The convex bound needs interval-shaped feasible sets: given only when the audit ran and
   // found no break and the refinement saw none (never on trust, e.g. with --audit-points 0 or
   // after an interruption).
-  if (out.audit.ran && out.audit.passed && out.breaks.empty()) {
+  if (out.audit.ran && out.audit.passed && out.breaks.empty() && !interrupted) {
     out.eps_convex = options.discard == 0 ? eps_convex(Q, options.beta)
                                           : eps_discard(options.discard, Q, options.beta);
   }
@@ -553,31 +655,38 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
     } else {
       p.mu_star = options.mu_max;
     }
-    p.eps_nonconvex = eps_nonconvex(std::min<long>(r + 1, Q), Q, options.beta);
-    p.eps_discard = r == 0 ? eps_convex(Q, options.beta) : eps_discard(r, Q, options.beta);
+    if (q_risk >= 1) {
+      p.eps_nonconvex = eps_nonconvex(std::min<long>(r + 1, q_risk), q_risk, options.beta);
+      p.eps_discard = r == 0 ? eps_convex(q_risk, options.beta)
+                             : r < q_risk ? eps_discard(r, q_risk, options.beta) : 1.0;
+    }
     out.curve.push_back(p);
   }
 
-  // Validation on fresh scenarios.
-  if (options.validate > 0 && validation_checker && !interrupted) {
-    out.validation.ran = true;
-    out.validation.scenarios = options.validate;
+  // Validation on fresh scenarios, in batches; an interrupt keeps the batches that completed.
+  if (options.validate > 0 && vch && !interrupted) {
+    long done = 0;
     for (long start = 0; start < options.validate; start += 4096) {
       const long end = std::min<long>(options.validate, start + 4096);
       std::vector<sim::LaneJob> jobs;
       for (long i = start; i < end; ++i) jobs.push_back({i, out.mu_star});
       std::vector<CheckResult> res(jobs.size());
-      const CheckCounters c = validation_checker->check(jobs, res);
-      counters.simulations += c.simulations;
-      counters.scenario_steps += c.scenario_steps;
+      counters += vch->check(jobs, res);
+      if (stopped()) {
+        out.validation.interrupted = true;
+        out.status = BisectStatus::kInterrupted;
+        break;
+      }
       for (const auto& r : res) out.validation.violations += r.feasible ? 0 : 1;
+      done = end;
     }
-    out.validation.rate =
-        static_cast<double>(out.validation.violations) / static_cast<double>(options.validate);
-    out.validation.clopper_pearson_upper =
-        out.validation.violations >= options.validate
-            ? 1.0
-            : eps_discard(out.validation.violations, options.validate, options.beta);
+    if (done > 0) {
+      out.validation.ran = true;
+      out.validation.scenarios = done;
+      out.validation.rate = static_cast<double>(out.validation.violations) / static_cast<double>(done);
+      out.validation.clopper_pearson_upper =
+          out.validation.violations >= done ? 1.0 : eps_discard(out.validation.violations, done, options.beta);
+    }
   }
   finish_counts();
   return out;

@@ -93,8 +93,9 @@ namespace {
 // and given back when the check ends); writes verdicts by job index.
 class MonitorObserver final : public sim::StepObserver {
  public:
-  MonitorObserver(MonitorPool& pool, double eps, bool early_stop, std::span<CheckResult> results)
-      : pool_(pool), held_(pool.take()), mon_(*held_), eps_(eps), early_stop_(early_stop),
+  MonitorObserver(MonitorPool& pool, double eps, bool early_stop, const std::atomic<bool>* stop,
+                  std::span<CheckResult> results)
+      : pool_(pool), held_(pool.take()), mon_(*held_), eps_(eps), early_stop_(early_stop), stop_(stop),
         results_(results) {}
   ~MonitorObserver() override { pool_.give(std::move(held_)); }
   MonitorObserver(const MonitorObserver&) = delete;
@@ -106,19 +107,25 @@ class MonitorObserver final : public sim::StepObserver {
     mon_.reset(sim::padded_lanes(static_cast<int>(jobs.size())));
   }
   void on_sample(const sim::SampleBlock& b) override { mon_.push(b.signals, b.stride, b.lanes); }
-  bool lane_decided(int lane) const override { return early_stop_ && mon_.decided(lane, eps_); }
+  bool lane_decided(int lane) const override {
+    return (early_stop_ && mon_.decided(lane, eps_)) || stopped();
+  }
   void end_lane(int lane, long job, sim::LaneEnd how, long samples) override {
     results_[job] = verdict_of(mon_, lane, eps_, how, samples);
+    if (how == sim::LaneEnd::kDecided && !(early_stop_ && mon_.decided(lane, eps_)))
+      results_[job].status = "interrupted";  // ended by the stop flag, not by its verdict
   }
   void move_lane(int src, int dst) override { mon_.move_lane(src, dst); }
   void finish(int active) override { mon_.finish(sim::padded_lanes(active)); }
 
  private:
+  bool stopped() const { return stop_ && stop_->load(std::memory_order_relaxed); }
   MonitorPool& pool_;
   std::unique_ptr<stl::BatchMonitor> held_;
   stl::BatchMonitor& mon_;
   double eps_;
   bool early_stop_;
+  const std::atomic<bool>* stop_;
   std::span<CheckResult> results_;
 };
 
@@ -216,7 +223,7 @@ CheckResult run_cvode(CvodeWorker& wk, const Checker& ch, const sim::LaneJob& jo
   CvodeLane& lane = *wk.lane;
   lane.reset();
   long samples = 0;
-  bool decided = false;
+  bool decided = false, stopped = false;
   const double dt = opt.euler.dt;
   auto sink = [&](long k, std::span<const double> x) {
     lane.on_state(k, x, dt, k == N, traj);
@@ -225,10 +232,19 @@ CheckResult run_cvode(CvodeWorker& wk, const Checker& ch, const sim::LaneJob& jo
       decided = true;
       return false;
     }
+    if (opt.stop && opt.stop->load(std::memory_order_relaxed) && k < N) {
+      stopped = true;
+      return false;
+    }
     return true;
   };
   const sim::CvodeResult res = wk.integrator->run(dt, N, job.mu, wk.w, opt.hold_steps, sink);
   CheckResult r;
+  if (stopped) {
+    r.samples = samples;
+    r.status = "interrupted";
+    return r;
+  }
   if (res.status == sim::CvodeStatus::kFailed) {
     r.feasible = false;
     r.rho_lower = -INFINITY;
@@ -328,11 +344,13 @@ CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
     throw std::invalid_argument("Checker::check: results shorter than jobs");
   if (options_.integrator == Integrator::kEuler) {
     const sim::EulerCounters c = euler_->run(source_, jobs, [&] {
-      return std::make_unique<MonitorObserver>(*monitors_, options_.eps, options_.early_stop, results);
+      return std::make_unique<MonitorObserver>(*monitors_, options_.eps, options_.early_stop, options_.stop,
+                                               results);
     });
     counters.simulations = c.lanes;
     counters.scenario_steps = c.lane_steps;
     counters.busy_seconds = c.busy_seconds;
+    for (std::size_t j = 0; j < jobs.size(); ++j) counters.diverged += results[j].status == "diverged";
     return counters;
   }
   tbb::enumerable_thread_specific<CvodeWorker> workers;
@@ -345,7 +363,11 @@ CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
     results[j] = run_cvode(wk, *this, jobs[j], options_.early_stop, nullptr);
   });
   counters.simulations = static_cast<long long>(jobs.size());
-  for (std::size_t j = 0; j < jobs.size(); ++j) counters.scenario_steps += std::max(0L, results[j].samples - 1);
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    counters.scenario_steps += std::max(0L, results[j].samples - 1);
+    counters.diverged += results[j].status == "diverged";
+    counters.solver_failures += results[j].solver_failed();
+  }
   return counters;
 }
 

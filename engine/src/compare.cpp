@@ -266,7 +266,7 @@ void euler_rows(const Study& st, CompareSummary& out) {
     CompareRow row;
     row.dt = dt;
     const auto t0 = Clock::now();
-    Built b = build(st.base, dt, hold, Integrator::kEuler, 0, 0, st.held, false);
+    Built b = build(st.base, dt, hold, Integrator::kEuler, 0, 0, st.held, false, st.stop);
     for (const auto& w : b.pb->warnings) {
       // --hold-follows-dt changes the disturbance process with Δt on purpose (the study's second
       // column measures exactly that): make_problem's warning about it would only repeat per row.
@@ -329,7 +329,7 @@ void cvode_reference(const Study& st, CompareSummary& out) {
     }
     st.say("cvode reference rtol " + num(rtol) + " dt " + num(out.reference_dt));
     const Built b = build(st.base, out.reference_dt, st.fixed ? out.hold : 0.0, Integrator::kCvode, rtol,
-                          st.atol_for(rtol), st.held, true);
+                          st.atol_for(rtol), st.held, true, st.stop);
     p.run = thresholds(b, st.opt, guess.empty() ? nullptr : &guess, spread, st.stop);
     if (!out.reference.empty() && out.reference.back().run.has_mu_star() && p.run.has_mu_star()) {
       const ThresholdRun& prev = out.reference.back().run;
@@ -365,7 +365,7 @@ void cvode_each_dt(const Study& st, CompareSummary& out) {
     }
     st.say("cvode dt " + num(row.dt));
     const Built b = build(st.base, row.dt, st.fixed ? out.hold : 0.0, Integrator::kCvode, st.rtol_ref,
-                          st.atol_for(st.rtol_ref), st.held, true);
+                          st.atol_for(st.rtol_ref), st.held, true, st.stop);
     std::vector<double> guess;
     // Euler at the same Δt is off by its integration error, about the row's error to the reference.
     double spread = 1e-2;
@@ -423,10 +423,11 @@ void trajectory_study(const Study& st, CompareSummary& out) {
       st.say("trajectories dt " + num(row.dt));
       const auto t0 = Clock::now();
       const double hold = st.fixed ? out.hold : 0.0;
-      const Built e = build(st.base, row.dt, hold, Integrator::kEuler, 0, 0, st.held, true);
+      const Built e = build(st.base, row.dt, hold, Integrator::kEuler, 0, 0, st.held, true, st.stop);
       const Built c = build(st.base, row.dt, hold, Integrator::kCvode, st.rtol_ref, st.atol_for(st.rtol_ref),
-                            st.held, true);
+                            st.held, true, st.stop);
       const TrajectoryErrors te = trajectory_errors(*e.checker, *c.checker, out.trajectory_scenarios, out.trajectory_mu);
+      if (st.stopped()) break;  // trajectories cut short by the stop flag: no error figures
       row.err_f = te.f;
       row.err_rocof = te.rocof;
       row.err_zmax = te.zmax;

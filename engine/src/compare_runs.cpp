@@ -22,8 +22,10 @@ double seconds_since(Clock::time_point t0) {
 
 // One problem of the study: the template with this run's Δt, hold, integrator and tolerances;
 // in kFixed its scenarios are replaced by the held view of the study's one scenario set.
+// stop is polled inside every simulation of the checker (CheckOptions::stop).
 Built build(const ProblemOptions& base, double dt, double hold, Integrator integrator, double rtol,
-            double atol, const std::shared_ptr<const sim::ScenarioSource>& held, bool make_checker) {
+            double atol, const std::shared_ptr<const sim::ScenarioSource>& held, bool make_checker,
+            const std::atomic<bool>* stop) {
   ProblemOptions o = base;
   o.dt = dt;
   o.hold = hold;
@@ -45,6 +47,7 @@ Built build(const ProblemOptions& base, double dt, double hold, Integrator integ
     b.pb->scenarios = expand_hold(held, b.pb->hold_steps, b.pb->steps);
     b.pb->Q = b.pb->scenarios->count();
   }
+  b.pb->check.stop = stop;
   if (make_checker) b.checker = b.pb->make_checker();
   return b;
 }
@@ -138,6 +141,7 @@ ThresholdRun warm_run(const Built& b, const CompareOptions& opt, std::span<const
     }
   }
   const long Q = b.pb->Q;
+  require_memory(58.0 * static_cast<double>(Q), "the warm-started thresholds of Q = " + std::to_string(Q) + " scenarios");
   const long long none = grid.top + 1;  // "no infeasible point known yet"
   std::vector<long long> lo(Q, 0), hi(Q, none), probe(Q), up(Q), down(Q);
   std::vector<char> lo_probed(Q, 0), finished(Q, 0);
@@ -167,6 +171,10 @@ ThresholdRun warm_run(const Built& b, const CompareOptions& opt, std::span<const
     }
     res.assign(jobs.size(), CheckResult{});
     check(jobs, res);
+    if (stop && stop->load()) {  // the verdicts of a level the stop flag cut short mean nothing
+      interrupted = true;
+      break;
+    }
     for (std::size_t j = 0; j < jobs.size(); ++j) {
       const long i = who[j];
       if (res[j].feasible) {

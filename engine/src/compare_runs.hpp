@@ -34,8 +34,10 @@ struct Built {
 
 // One problem of the study: the template with this run's Δt, hold, integrator and tolerances;
 // in kFixed its scenarios are replaced by the held view of the study's one scenario set.
+// stop is polled inside every simulation of the checker (CheckOptions::stop).
 Built build(const ProblemOptions& base, double dt, double hold, Integrator integrator, double rtol,
-            double atol, const std::shared_ptr<const sim::ScenarioSource>& held, bool make_checker);
+            double atol, const std::shared_ptr<const sim::ScenarioSource>& held, bool make_checker,
+            const std::atomic<bool>* stop);
 
 /// μ_i* of every scenario: warm-started from guess (within ±spread relative) when given, else cold.
 ThresholdRun thresholds(const Built& b, const CompareOptions& opt, const std::vector<double>* guess,

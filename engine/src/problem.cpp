@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -319,6 +320,22 @@ Problem make_problem(const ProblemOptions& options) {
 }
 
 std::unique_ptr<sim::ScenarioSource> make_validation_scenarios(const Problem& pb, long count) {
+  if (pb.options.scenario_kind == ScenarioKind::kFile) {
+    const std::string& vf = pb.options.validation_file;
+    if (vf.empty())
+      throw InputError("--validate with --scenarios-file needs --validate-file FILE: fresh scenarios from the "
+                       "process that produced " + pb.options.scenarios_file +
+                       " (nadir's generator draws i.i.d. uniform ones, another distribution)");
+    std::error_code ec;
+    if (std::filesystem::equivalent(vf, pb.options.scenarios_file, ec))
+      throw InputError("--validate-file " + vf + " is the scenarios file itself: validation needs scenarios the "
+                       "search has not seen");
+    auto src = sim::read_scenarios_file(vf, pb.build.model.channels(), pb.steps, pb.options.allow_unbounded);
+    if (src->count() < count)
+      throw InputError("--validate " + std::to_string(count) + " needs that many scenarios but " + vf +
+                       " holds " + std::to_string(src->count()));
+    return src;
+  }
   sim::RandomScenarioOptions ro;
   // Same key, another stream: a disjoint part of the Philox counter space, so the validation
   // scenarios never coincide with scenarios of this run (or of any run with the same seed).

@@ -1,6 +1,7 @@
 // Falsification-driven bisection: thresholds against closed forms on the linearised model,
 // agreement with naive per-scenario bisection, cost, and independence of threads/batch size.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -12,6 +13,7 @@
 #include <tbb/global_control.h>
 
 #include "nadir/engine/bisect.hpp"
+#include "nadir/engine/check.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/problem.hpp"
 #include "nadir/engine/risk.hpp"
@@ -453,5 +455,87 @@ TEST(Bisect, StopBeforeTheFirstRoundEndsInterruptedWithAnUpperBound) {
   const BisectSummary full = bisect(*checker, pb.Q, BisectOptions{});
   EXPECT_GE(s.mu_star, full.mu_star);
 }
+// Issue 19, class 5 and item 11: the stop flag is polled inside every simulation; a round it cuts
+// short is dropped whole, and μ̂ and its risk bound are those of the scenarios of the completed
+// rounds alone — the same numbers as a run over just those scenarios.
+TEST(Bisect, AStopDuringARoundDropsItAndBoundsOnlyTheCheckedScenarios) {
+  ProblemOptions o;
+  o.case_name = "smib";
+  o.horizon = 100;
+  o.scenarios = 200;
+  const Problem pb = make_problem(o);
+  const auto checker = pb.make_checker();
+  std::atomic<bool> stop{false};
+  // Rounds take 1, 2, 4, … scenarios: stop once scenarios 0 … 2 are done.
+  auto progress = [&](long done, long, double) {
+    if (done >= 3) stop = true;
+  };
+  const BisectSummary s = bisect(*checker, pb.Q, BisectOptions{}, nullptr, &stop, progress);
+  EXPECT_EQ(s.status, BisectStatus::kInterrupted);
+  EXPECT_EQ(s.checked, 3);
+  EXPECT_EQ(s.risk_Q, 3);
+  EXPECT_FALSE(s.eps_convex.has_value()) << "no audit after an interruption: no convex bound";
+  const BisectSummary three = bisect(*checker, 3, BisectOptions{});
+  EXPECT_EQ(s.mu_star, three.mu_star);
+  EXPECT_EQ(s.critical_scenario, three.critical_scenario);
+  EXPECT_EQ(s.eps_nonconvex, eps_nonconvex(three.support_size, 3, 0.05));
+  EXPECT_EQ(s.eps_nonconvex, three.eps_nonconvex);
+  // Nothing checked: no statement at all.
+  std::atomic<bool> at_once{true};
+  const BisectSummary none = bisect(*checker, pb.Q, BisectOptions{}, nullptr, &at_once);
+  EXPECT_EQ(none.checked, 0);
+  EXPECT_EQ(none.risk_Q, 0);
+  EXPECT_EQ(none.eps_nonconvex, 1.0);
+}
+
+TEST(Check, AStopFlagEndsEverySimulationWithinAFewSamples) {
+  ProblemOptions o;
+  o.case_name = "smib";
+  o.horizon = 1800;
+  o.scenarios = 8;
+  for (const Integrator integrator : {Integrator::kEuler, Integrator::kCvode}) {
+    o.integrator = integrator;
+    const Problem pb = make_problem(o);
+    std::atomic<bool> stop{true};
+    CheckOptions co = pb.check;
+    co.stop = &stop;
+    co.early_stop = false;  // without the flag every run would go to the last of 3600 samples
+    const Checker checker(pb.build.model, *pb.program, *pb.scenarios, co);
+    std::vector<sim::LaneJob> jobs;
+    for (long i = 0; i < 8; ++i) jobs.push_back({i, 0.1});
+    std::vector<CheckResult> res(jobs.size());
+    checker.check(jobs, res);
+    for (const auto& r : res) {
+      EXPECT_EQ(r.status, "interrupted") << to_string(integrator);
+      EXPECT_TRUE(r.interrupted());
+      EXPECT_LE(r.samples, co.euler.check_interval + 1) << to_string(integrator);
+    }
+  }
+}
+
+TEST(Check, FailedSolverRunsAreCountedAndInfeasible) {
+  ProblemOptions o;
+  o.case_name = "smib";
+  o.horizon = 100;
+  o.scenarios = 4;
+  o.integrator = Integrator::kCvode;
+  Problem pb = make_problem(o);
+  pb.check.cvode.max_num_steps = 1;  // CV_TOO_MUCH_WORK on the first sample with w ≠ 0
+  const auto checker = pb.make_checker();
+  std::vector<sim::LaneJob> jobs = {{0, 0.3}, {1, 0.3}};
+  std::vector<CheckResult> res(2);
+  const CheckCounters c = checker->check(jobs, res);
+  EXPECT_EQ(c.solver_failures, 2);
+  for (const auto& r : res) {
+    EXPECT_TRUE(r.solver_failed()) << r.status;
+    EXPECT_FALSE(r.feasible);
+  }
+  BisectOptions bo;
+  bo.audit_points = 0;
+  const BisectSummary s = bisect(*checker, pb.Q, bo);
+  EXPECT_GT(s.solver_failures, 0) << "the search counts them, so reports can warn";
+  EXPECT_EQ(s.mu_star, 0.0) << "every μ > 0 fails: μ* is lowered to the first grid point";
+}
+
 }  // namespace
 }  // namespace nadir::engine

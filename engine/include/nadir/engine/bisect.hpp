@@ -76,6 +76,10 @@ struct BisectOptions {
   void validate_options(long Q) const;
 };
 
+/// Throws InputError when `bytes` (what `what` needs) exceed the machine's physical memory, before
+/// anything is allocated: a huge Q is an error that names the sizes, never std::bad_alloc.
+void require_memory(double bytes, const std::string& what);
+
 /// One point of the resilience–risk trade-off.
 struct CurvePoint {
   int discarded = 0;
@@ -103,6 +107,7 @@ struct RefinementBreak {
 
 struct ValidationResult {
   bool ran = false;
+  bool interrupted = false;  ///< the stop flag ended it: `scenarios` counts the batches that completed
   long scenarios = 0;
   long violations = 0;
   double rate = 0.0;
@@ -146,6 +151,16 @@ struct BisectSummary {
   /// end, per generator); filled by describe_critical_scenario when status is kOk, empty otherwise.
   std::optional<DisturbanceSize> disturbance;
   std::optional<Metrics> metrics;
+  /// Scenarios 0 … checked−1 are those whose rounds completed (Q unless interrupted). After an
+  /// interruption mu_star is their scenario solution μ*_checked, and every risk bound is for
+  /// risk_Q = checked scenarios (risk_Q = 0: no statement; eps_nonconvex = 1).
+  long checked = 0;
+  long risk_Q = 0;
+  /// Simulations counted as violations because the state diverged (NaN/Inf) or CVODE failed,
+  /// over the whole run (search, audit, validation). A solver failure below the true threshold
+  /// lowers μ*: reports must say so when solver_failures > 0.
+  long long diverged = 0;
+  long long solver_failures = 0;
 };
 
 /// A bound the shards of one sharded bisection share (bisect_shard.hpp, docs/scale.md "Shared
@@ -162,8 +177,9 @@ struct SharedBound {
 
 /// Runs the falsification-driven bisection over scenarios 0 … Q−1 of checker.source().
 /// validation_source (may be null) provides M fresh scenarios for options.validate.
-/// stop (may be null) is polled between rounds: when set, the run ends with status kInterrupted
-/// and mu_star an upper bound on μ*_Q over the scenarios checked so far.
+/// stop (may be null) is polled inside every simulation (a few samples of work): when set, the
+/// round in progress is dropped, the run ends with status kInterrupted, and mu_star is the
+/// scenario solution of the `checked` scenarios of the completed rounds (an upper bound on μ*_Q).
 BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& options,
                      const Checker* validation_checker = nullptr,
                      const std::atomic<bool>* stop = nullptr,

@@ -2,6 +2,7 @@
 // Feasibility checks: simulate scenario i at disturbance scale μ, stream the outputs into the STL
 // monitor and stop as soon as the verdict ρ(Ψ, 0) ≥ ε (feasible) or < ε (infeasible) is certain.
 // Many checks run at once: lanes of the batched Euler simulator, or one CVODE instance per worker.
+#include <atomic>
 #include <memory>
 #include <span>
 #include <string>
@@ -29,6 +30,10 @@ struct CheckOptions {
   sim::EulerOptions euler;   ///< dt and steps are the problem's; batch_size etc.
   sim::CvodeOptions cvode;   ///< tolerances of the reference
   long hold_steps = 1;       ///< hint for CVODE: w changes only at multiples of this
+  /// Polled while simulating (Euler: every check_interval samples of every lane; CVODE: every
+  /// sample): once it is set, every running simulation ends at once with status "interrupted",
+  /// whose verdict means nothing. Null: never interrupted.
+  const std::atomic<bool>* stop = nullptr;
   void validate() const;
 };
 
@@ -39,7 +44,12 @@ struct CheckResult {
   double rho_upper = 0.0;    ///< ρ(Ψ, 0) ≤ rho_upper
   stl::Decision decision;    ///< binding named sub-formula, generator instance and sample
   long samples = 0;          ///< samples simulated before the verdict was certain
-  std::string status = "ok"; ///< "ok", "diverged" (NaN/Inf state) or "cvode_failed: <message>"
+  /// "ok", "diverged" (NaN/Inf state), "cvode_failed: <message>" or "interrupted" (the stop
+  /// flag ended it; the verdict means nothing). Diverged and failed runs count as infeasible.
+  std::string status = "ok";
+  bool ok() const { return status == "ok"; }
+  bool interrupted() const { return status == "interrupted"; }
+  bool solver_failed() const { return status.rfind("cvode_failed", 0) == 0; }
 };
 
 /// Counters, summed over all checks so far.
@@ -47,6 +57,16 @@ struct CheckCounters {
   long long simulations = 0;
   long long scenario_steps = 0;
   double busy_seconds = 0.0;  ///< Euler: sim::EulerCounters::busy_seconds (0 for CVODE)
+  long long diverged = 0;         ///< simulations whose state became NaN/Inf (counted infeasible)
+  long long solver_failures = 0;  ///< CVODE runs that failed (counted infeasible)
+  CheckCounters& operator+=(const CheckCounters& c) {
+    simulations += c.simulations;
+    scenario_steps += c.scenario_steps;
+    busy_seconds += c.busy_seconds;
+    diverged += c.diverged;
+    solver_failures += c.solver_failures;
+    return *this;
+  }
 };
 
 class MonitorPool;  // check.cpp: the STL monitors a Checker keeps for its workers

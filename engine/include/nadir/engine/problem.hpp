@@ -50,6 +50,9 @@ struct ProblemOptions {
   double hold = 0.0;                      ///< s; 0 = Δt
   std::vector<int> buses;                 ///< disturbed buses; empty = all m + n
   std::string scenarios_file;
+  /// Fresh scenarios for validating a file run (--validate-file): they must come from the same
+  /// process as scenarios_file, which nadir cannot draw from itself.
+  std::string validation_file;
   bool allow_unbounded = false;
   std::string profile;                    ///< profile name for kProfile
   void validate() const;
@@ -118,8 +121,11 @@ Problem make_problem(const ProblemOptions& options);
 /// (simulate_trajectory). InputError when the scenario set has no such scenario.
 TrajectoryResult simulate(const Problem& problem, long scenario, double mu);
 
-/// A random scenario source on a disjoint part of the counter space (another stream), for
-/// validation: same hold and channels as the problem's.
+/// Fresh scenarios for validation. Random scenarios: a random source on a disjoint part of the
+/// counter space (another stream), same hold and channels as the problem's. Scenarios from a file:
+/// the first `count` scenarios of options.validation_file, which is required (the generator's
+/// i.i.d. uniform draws are not the file's distribution, so validating against them would test
+/// another question) and must not be the scenarios file itself. Throws InputError.
 std::unique_ptr<sim::ScenarioSource> make_validation_scenarios(const Problem& problem, long count);
 
 }  // namespace nadir::engine
