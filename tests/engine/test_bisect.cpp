@@ -5,9 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <span>
 #include <string>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -535,6 +539,45 @@ TEST(Check, FailedSolverRunsAreCountedAndInfeasible) {
   const BisectSummary s = bisect(*checker, pb.Q, bo);
   EXPECT_GT(s.solver_failures, 0) << "the search counts them, so reports can warn";
   EXPECT_EQ(s.mu_star, 0.0) << "every μ > 0 fails: μ* is lowered to the first grid point";
+}
+
+// Issue 19, item 9: the convex bound assumes every feasible set is an interval. A spec whose
+// feasible set in μ is [0, a] ∪ [b, c] (linear model: zmax = μ·g) makes the search return c; the
+// audit's grid in (0, c] falls into the gap (a, b), finds the break, and the bound is withheld.
+TEST(Bisect, AnAuditThatFindsABreakWithholdsTheConvexBound) {
+  const std::filesystem::path spec =
+      std::filesystem::temp_directory_path() / ("nadir_gap_" + std::to_string(::getpid()) + ".stl");
+  std::ofstream(spec) << "low := always[0s, 100s](zmax <= 0.5)\n"
+                         "high := eventually[0s, 100s](zmax >= 0.8)\n"
+                         "spec := (low or high) and always[0s, 100s](zmax <= 5)\n";
+  ProblemOptions o;
+  o.case_name = "smib";
+  o.horizon = 100;
+  o.scenarios = 1;
+  o.spec = spec.string();
+  Problem pb = make_problem(o);
+  pb.check.euler.linear_only = true;
+  const auto checker = pb.make_checker();
+  // g = the largest |z| of scenario 0 at μ = 1; the feasible set is [0, 0.5/g] ∪ [0.8/g, 5/g].
+  const Trajectory t = simulate_trajectory(*checker, {0, 1.0}).trajectory;
+  const double g = *std::max_element(t.zmax.begin(), t.zmax.end());
+  ASSERT_GT(g, 0.0);
+  BisectOptions bo;
+  bo.mu_max = 7.0 / g;  // the first octasection level (steps of 0.875/g) steps over the gap
+  bo.audit_points = 50;  // audit steps of 0.1/g: 0.6/g and 0.7/g fall into it
+  const BisectSummary s = bisect(*checker, pb.Q, bo);
+  std::filesystem::remove(spec);
+  EXPECT_EQ(s.status, BisectStatus::kOk);
+  EXPECT_NEAR(s.mu_star, 5.0 / g, 5.0 / g * 1e-5);
+  ASSERT_TRUE(s.audit.ran);
+  EXPECT_FALSE(s.audit.passed);
+  EXPECT_FALSE(s.audit.infeasible_mu.empty());
+  for (double mu : s.audit.infeasible_mu) {
+    EXPECT_GT(mu, 0.5 / g * (1 - 1e-9));
+    EXPECT_LT(mu, 0.8 / g * (1 + 1e-9));
+  }
+  EXPECT_FALSE(s.eps_convex.has_value()) << "a break found: no convex bound";
+  EXPECT_EQ(s.eps_nonconvex, eps_nonconvex(1, 1, 0.05)) << "the paper's bound still holds";
 }
 
 }  // namespace
