@@ -148,6 +148,7 @@ int run_per_bus(const BisectFlags& f, const engine::ProblemOptions& o) {
 
 int run_bisect(BisectFlags& f, CLI::App* cmd) {
   engine::ProblemOptions o = resolve(f.problem, cmd);
+  check_outputs_first({{"--json", f.json}, {"--plot", f.plot}, {"--write-scenarios", f.write_scenarios}}, &o);
   const auto threads = limit_threads(f.problem.threads);
   auto& bo = f.bisect;
   if (f.per_bus) {

@@ -12,6 +12,7 @@
 #include "nadir/sim/case_io.hpp"
 #include "nadir/sim/error.hpp"
 #include "output.hpp"
+#include "problem_flags.hpp"
 
 namespace nadir::app {
 
@@ -27,6 +28,8 @@ struct CaseArgs {
 };
 
 int run_case(const CaseArgs& a) {
+  check_outputs_first({{"--json", a.json_path}, {"--write-case", a.write_case}}, nullptr,
+                      {{"--case", a.case_name}, {"--dyn", a.dyn}});
   engine::CaseOptions co{a.case_name, a.dyn, a.sets, a.dt};
   for (const auto& s : a.sets) {
     // A malformed --set is a usage error (exit 2), as in simulate/bisect (problem_flags.cpp).
@@ -48,15 +51,7 @@ int run_case(const CaseArgs& a) {
   (a.json_path == "-" ? std::cerr : std::cout) << report::case_text(cs);
   if (const std::string w = report::case_stability_warning(cs); !w.empty()) print_warnings({w});
   if (!a.json_path.empty()) {
-    const std::string text = report::case_json(cs).dump(1) + "\n";
-    if (a.json_path == "-") {
-      std::cout << text;
-    } else {
-      std::ofstream f(a.json_path);
-      if (!f) throw sim::InputError("cannot write '" + a.json_path + "'");
-      f << text;
-      if (!f) throw sim::InputError("cannot write '" + a.json_path + "'");
-    }
+    write_text_atomic(a.json_path, report::case_json(cs).dump(1) + "\n");
   }
   return kExitOk;
 }
@@ -73,7 +68,7 @@ Runner add_case_command(CLI::App& parent) {
                   "Dynamic data: a JSON sidecar (H, D_G, T, R, D_L, f_s) or, for FILE.raw, a PSS/E "
                   "FILE.dyr");
   cmd->add_option("--dt", a->dt, "Euler step to check, s (default: the case's recommended step)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--set", a->sets, "Override a parameter, NAME=VALUE (repeatable), e.g. f_s=50, "
                                     "load_scale=1.2, H@2=3.0")
       ->allow_extra_args(false);

@@ -70,6 +70,9 @@ int run_merge(MergeFlags& f) {
     throw engine::InputError("a mix of bisect shard files and screen tables: merge one kind at a time");
   if (shards > 0) return merge_bisect_shards(f);
   if (f.out.empty()) throw CLI::ValidationError("--out", "merging screen tables needs --out PATH");
+  std::vector<std::pair<std::string, std::string>> tables_in;
+  for (const auto& file : f.files) tables_in.emplace_back("shard", file);
+  check_outputs_first({{"--out", f.out}, {"--json", f.json}}, nullptr, tables_in);
   std::vector<std::pair<std::string, engine::Table>> tables;
   for (const auto& file : f.files) {
     engine::Table t = engine::read_table(file);

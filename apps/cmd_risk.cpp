@@ -10,6 +10,7 @@
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/risk.hpp"
 #include "nadir/report/risk.hpp"
+#include "output.hpp"
 
 namespace nadir::app {
 namespace {
@@ -18,7 +19,8 @@ struct RiskFlags {
   engine::RiskOptions options;
   std::string bound = "nonconvex";
   double target = 0.0;
-  bool json = false;
+  std::string json;  ///< PATH, "-" (stdout), or "" (no JSON)
+  CLI::Option* json_opt = nullptr;
   CLI::Option* q_opt = nullptr;
   CLI::Option* target_opt = nullptr;
   CLI::Option* bound_opt = nullptr;
@@ -48,10 +50,15 @@ Runner add_risk_command(CLI::App& parent) {
                      ->capture_default_str();
   f->discard_opt = cmd->add_option("--discard", f->options.discard,
                                    "Scenarios removed (discard bound; implies --bound discard)");
-  cmd->add_flag("--json", f->json, "Print JSON on stdout instead of text");
+  // `--json PATH|-` as in every command; a bare `--json` (the old switch) still means stdout.
+  f->json_opt = cmd->add_option("--json", f->json, "Write the result as JSON to PATH, or - (or nothing) for stdout")
+                    ->expected(0, 1);
 
   return [f] {
     auto& o = f->options;
+    if (f->json_opt->count() > 0 && f->json.empty()) f->json = "-";
+    check_outputs_first({{"--json", f->json}}, nullptr);
+    auto write_json = [&](const std::string& text) { write_text_atomic(f->json, text); };
     const bool inverse = f->target_opt->count() > 0;
     try {
       if (!inverse && f->q_opt->count() == 0)
@@ -66,7 +73,7 @@ Runner add_risk_command(CLI::App& parent) {
       else
         o.validate();
     } catch (const engine::InputError& e) {
-      if (f->json) std::cout << report::json_text(report::risk_error_json("usage_error", e.what()));
+      if (!f->json.empty()) write_json(report::json_text(report::risk_error_json("usage_error", e.what())));
       throw CLI::ValidationError("nadir risk", e.what());
     }
 
@@ -74,12 +81,13 @@ Runner add_risk_command(CLI::App& parent) {
     try {
       s = inverse ? engine::min_scenarios_for(o, f->target) : engine::evaluate_risk(o);
     } catch (const engine::InputError& e) {
-      if (f->json) std::cout << report::json_text(report::risk_error_json("bad_input", e.what()));
+      if (!f->json.empty()) write_json(report::json_text(report::risk_error_json("bad_input", e.what())));
       throw;
     }
 
     const std::optional<double> target = inverse ? std::optional<double>(f->target) : std::nullopt;
-    std::cout << (f->json ? report::json_text(report::risk_json(s, target)) : report::risk_text(s, target));
+    if (f->json != "-") std::cout << report::risk_text(s, target);
+    if (!f->json.empty()) write_json(report::json_text(report::risk_json(s, target)));
     return int{kExitOk};
   };
 }

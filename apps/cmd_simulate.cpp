@@ -26,6 +26,9 @@ struct SimulateFlags {
 
 int run_simulate(SimulateFlags& f, CLI::App* cmd) {
   engine::ProblemOptions o = resolve(f.problem, cmd);
+  check_outputs_first({{"--csv", f.csv}, {"--json", f.json}, {"--plot", f.plot},
+                       {"--write-scenarios", f.write_scenarios}},
+                      &o);
   const auto threads = limit_threads(f.problem.threads);
   if (!f.profile.empty()) {
     o.scenario_kind = engine::ScenarioKind::kProfile;

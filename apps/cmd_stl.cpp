@@ -16,6 +16,7 @@
 #include "nadir/report/signal.hpp"
 #include "nadir/stl/spec.hpp"
 #include "output.hpp"
+#include "problem_flags.hpp"
 
 namespace nadir::app {
 namespace {
@@ -69,6 +70,7 @@ int run_stl(const StlArgs& a) {
   if (a.signal.empty()) throw CLI::ValidationError("--signal", "--signal FILE.csv is required (or --list)");
   if (a.formula.empty() == a.spec.empty())
     throw CLI::ValidationError("--formula/--spec", "give exactly one of --formula TEXT or --spec NAME|FILE");
+  check_outputs_first({{"--json", a.json}}, nullptr, {{"--signal", a.signal}, {"--spec", a.spec}});
   engine::SignalOptions o;
   o.formula = a.formula;
   o.spec = a.spec;
@@ -99,7 +101,7 @@ Runner add_stl_command(CLI::App& parent) {
   cmd->add_flag("--list", a->list,
                 "List the built-in presets: description, nominal frequency, horizon, source");
   cmd->add_option("--dt", a->dt, "Seconds per sample (default: the t column's spacing, else 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--end", a->end, "A signal shorter than the horizon: strict (error) or truncate (clip)")
       ->check(CLI::IsMember({"strict", "truncate"}))
       ->capture_default_str();

@@ -34,6 +34,19 @@ report::Invocation invocation(const engine::ProblemOptions& options) {
   return report::Invocation{command_line_store(), report::input_digests(options)};
 }
 
+void check_outputs_first(const std::vector<std::pair<std::string, std::string>>& outputs,
+                         const engine::ProblemOptions* problem,
+                         std::vector<std::pair<std::string, std::string>> inputs) {
+  if (problem) {
+    inputs.emplace_back("--case", problem->case_name);  // a built-in name is no file: skipped
+    inputs.emplace_back("--dyn", problem->sidecar);
+    inputs.emplace_back("--spec", problem->spec);
+    inputs.emplace_back("--scenarios-file", problem->scenarios_file);
+    inputs.emplace_back("--validate-file", problem->validation_file);
+  }
+  sim::check_outputs(outputs, inputs);
+}
+
 void print_warnings(const std::vector<std::string>& warnings) {
   for (const auto& w : warnings) std::cerr << "nadir: warning: " << w << "\n";
 }

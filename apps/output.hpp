@@ -3,6 +3,7 @@
 // place of a good one), with "-" meaning standard output; warnings on standard error.
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nadir/engine/problem.hpp"
@@ -19,6 +20,14 @@ void write_text_atomic(const std::string& path, const std::string& text);
 void set_command_line(int argc, const char* const* argv);
 /// The command line and the digests of the files the problem reads, for an HTML report.
 report::Invocation invocation(const engine::ProblemOptions& options);
+
+/// Checks every output path before the work starts (sim::check_outputs): the (flag, path) pairs
+/// of `outputs` must be writable, none may be one of the problem's input files (--case, --dyn,
+/// --spec, --scenarios-file, --validate-file; `problem` may be null) or of `inputs`, and no two may
+/// be the same file. Throws sim::OutputPathError (exit 3) naming the flag.
+void check_outputs_first(const std::vector<std::pair<std::string, std::string>>& outputs,
+                         const engine::ProblemOptions* problem,
+                         std::vector<std::pair<std::string, std::string>> inputs = {});
 
 /// Prints each warning to stderr as one "nadir: warning: …" line.
 void print_warnings(const std::vector<std::string>& warnings);

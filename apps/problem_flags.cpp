@@ -1,6 +1,9 @@
 #include "problem_flags.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <map>
 #include <sstream>
 
@@ -19,32 +22,99 @@ void add_problem_flags(CLI::App* cmd, ProblemFlags& f, bool random_scenarios) {
                   "NAME=VALUE: a case setting (f_s, load_scale, inertia_scale, H@2, …) or a spec "
                   "parameter (F_nadir, zbar, …); repeatable")
       ->take_all();
-  cmd->add_option("--dt", o.dt, "Euler step Δt in s (default: the case's recommended step)");
-  cmd->add_option("--horizon", o.horizon, "Simulated horizon in s (default: the spec's horizon)");
+  cmd->add_option("--dt", o.dt, "Euler step Δt in s (default: the case's recommended step)")
+      ->check(positive_number());
+  cmd->add_option("--horizon", o.horizon, "Simulated horizon in s (default: the spec's horizon)")
+      ->check(positive_number());
   std::string presets;
   for (const auto& name : stl::preset_names()) presets += (presets.empty() ? "" : ", ") + name;
   cmd->add_option("--spec", o.spec,
                   "Spec: a preset (" + presets + "; nadir stl --list) or a spec file (default: the "
                   "preset written for the case's nominal frequency, uk for 50 Hz)");
-  cmd->add_option("--zbar", f.zbar, "Line-angle limit z̄ in rad (default π/2, the spec's zbar)");
+  cmd->add_option("--zbar", f.zbar, "Line-angle limit z̄ in rad (default π/2, the spec's zbar)")
+      ->check(positive_number());
   cmd->add_option("--eps", o.eps, "Robustness margin ε: feasible means ρ ≥ ε")->capture_default_str();
   cmd->add_flag("--allow-unstable", o.allow_unstable, "Simulate although forward Euler is unstable at Δt");
   cmd->add_option("--integrator", f.integrator,
                   "euler (the paper's model) or cvode (continuous reference); default: the "
                   "case's recommended integrator (euler for smib and ieee9)")
       ->check(CLI::IsMember({"euler", "cvode"}));
-  cmd->add_option("--rtol", o.rtol, "CVODE relative tolerance")->capture_default_str();
-  cmd->add_option("--atol", o.atol, "CVODE absolute tolerance")->capture_default_str();
-  cmd->add_option("--batch", o.batch_size, "Euler scenarios per block (lanes)")->capture_default_str();
-  cmd->add_option("--threads", f.threads, "Worker threads (default: all cores)");
+  cmd->add_option("--rtol", o.rtol, "CVODE relative tolerance")->capture_default_str()->check(positive_number());
+  cmd->add_option("--atol", o.atol, "CVODE absolute tolerance")->capture_default_str()->check(positive_number());
+  cmd->add_option("--batch", o.batch_size, "Euler scenarios per block (lanes)")
+      ->capture_default_str()
+      ->check(int_range(1, 1 << 20));
+  cmd->add_option("--threads", f.threads, "Worker threads (default: all cores)")->check(int_range(1, 4096));
   if (random_scenarios) {
     cmd->add_option("--scenarios", o.scenarios, "Number Q of random scenarios")->capture_default_str();
-    cmd->add_option("--seed", o.seed, "Seed of the counter-based generator")->capture_default_str();
-    cmd->add_option("--hold", o.hold, "Hold time h of w in s, a multiple of Δt (default Δt)");
-    cmd->add_option("--buses", f.buses, "Disturbed buses, e.g. 1,3,7,9 (default: all m + n buses)");
+    cmd->add_option("--seed", f.seed, "Seed of the counter-based generator, 0 … 2^64 − 1")
+        ->capture_default_str()
+        ->check(uint64_text());
+    cmd->add_option("--hold", o.hold, "Hold time h of w in s, a multiple of Δt (default Δt)")
+        ->check(positive_number());
+    cmd->add_option("--buses", f.buses, "Disturbed buses, e.g. 1,3,7,9 (default: all m + n buses)")
+        ->check(CLI::Validator(
+            [](std::string& v) {
+              return v.empty() ? std::string("names no bus; omit --buses to disturb every bus")
+                               : std::string();
+            },
+            "BUS,…"));
     cmd->add_option("--scenarios-file", o.scenarios_file, "Read scenarios from .npy (Q,N,m+n) or CSV");
+    cmd->add_option("--validate-file", o.validation_file,
+                    "With --scenarios-file and --validate M: M fresh scenarios from the same process "
+                    "(.npy or CSV), the validation set of a file run");
     cmd->add_flag("--allow-unbounded", o.allow_unbounded, "Accept |w| > 1 in a scenario file");
   }
+}
+
+CLI::Validator positive_number() {
+  return CLI::Validator(
+      [](std::string& v) {
+        double x = 0.0;
+        const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+        if (ec != std::errc() || p != v.data() + v.size()) return "'" + v + "' is not a number";
+        if (!(std::isfinite(x) && x > 0.0))
+          return "'" + v + "' must be a finite number > 0 (omit the flag for its default)";
+        return std::string();
+      },
+      "> 0");
+}
+
+CLI::Validator open_unit_interval() {
+  return CLI::Validator(
+      [](std::string& v) {
+        double x = 0.0;
+        const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+        if (ec != std::errc() || p != v.data() + v.size()) return "'" + v + "' is not a number";
+        if (!(x > 0.0 && x < 1.0)) return "'" + v + "' must lie in (0, 1)";
+        return std::string();
+      },
+      "in (0, 1)");
+}
+
+CLI::Validator int_range(long lo, long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& v) {
+        long x = 0;
+        const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+        if (ec != std::errc() || p != v.data() + v.size()) return "'" + v + "' is not a whole number";
+        if (x < lo || x > hi)
+          return "'" + v + "' must lie in " + std::to_string(lo) + " … " + std::to_string(hi);
+        return std::string();
+      },
+      std::to_string(lo) + " … " + std::to_string(hi));
+}
+
+CLI::Validator uint64_text() {
+  return CLI::Validator(
+      [](std::string& v) {
+        std::uint64_t x = 0;
+        const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+        if (v.empty() || v[0] == '-' || v[0] == '+' || ec != std::errc() || p != v.data() + v.size())
+          return "'" + v + "' is not a whole number in 0 … 18446744073709551615 (2^64 − 1)";
+        return std::string();
+      },
+      "0 … 2^64 − 1");
 }
 
 namespace {
@@ -70,6 +140,13 @@ engine::ProblemOptions resolve(ProblemFlags& f, const CLI::App* cmd) {
   }
   o.integrator = f.integrator.empty() ? engine::recommended_integrator(o)
                                        : engine::integrator_from_string(f.integrator);
+  {
+    std::uint64_t seed = 0;
+    const auto [p, ec] = std::from_chars(f.seed.data(), f.seed.data() + f.seed.size(), seed);
+    if (ec != std::errc() || p != f.seed.data() + f.seed.size())
+      throw CLI::ValidationError("--seed", "'" + f.seed + "' is not a whole number in 0 … 2^64 − 1");
+    o.seed = seed;
+  }
   if (f.zbar != 0.0) o.zbar = f.zbar;
   o.buses.clear();
   if (!f.buses.empty()) {
@@ -80,6 +157,8 @@ engine::ProblemOptions resolve(ProblemFlags& f, const CLI::App* cmd) {
       auto [p, ec] = std::from_chars(item.data(), item.data() + item.size(), bus);
       if (ec != std::errc() || p != item.data() + item.size())
         throw CLI::ValidationError("--buses", "'" + item + "' is not a bus number (e.g. --buses 1,3,7,9)");
+      if (std::find(o.buses.begin(), o.buses.end(), bus) != o.buses.end())
+        throw CLI::ValidationError("--buses", "bus " + item + " is given twice; name each bus once");
       o.buses.push_back(bus);
     }
   }
@@ -111,7 +190,8 @@ void add_bisect_flags(CLI::App* cmd, engine::BisectOptions& b, double& risk, con
   cmd->add_option("--refine-lanes", b.refine_lanes,
                   "Lanes a refinement level fills at least (8 … 256; results do not depend on threads)")
       ->capture_default_str();
-  cmd->add_option("--risk", risk, "Target risk ε: choose the smallest Q that meets it (non-convex bound)");
+  cmd->add_option("--risk", risk, "Target risk ε: choose the smallest Q that meets it (non-convex bound)")
+      ->check(open_unit_interval());
 }
 
 void apply_bisect_flags(engine::ProblemOptions& o, const engine::BisectOptions& bo, double risk) {

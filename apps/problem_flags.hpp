@@ -19,13 +19,22 @@ struct ProblemFlags {
   std::vector<std::string> sets;      ///< NAME=VALUE
   std::string integrator;  // empty: the case's recommended integrator
   std::string buses;                  ///< "1,3,7,9"
+  std::string seed = "1";             ///< parsed strictly into options.seed (0 … 2^64 − 1)
   double zbar = 0.0;                  ///< 0 = the spec's default
   int threads = 0;                    ///< 0 = all cores
 };
 
+/// Validators for flags whose "not given" default is a sentinel (0): a value the user gives must
+/// itself be valid, so that `--dt 0`, `--dt -0`, `--risk 0` or `--threads -1` are errors (exit 2),
+/// never a silent "default".
+CLI::Validator positive_number();         ///< a finite number > 0
+CLI::Validator open_unit_interval();      ///< a number in (0, 1)
+CLI::Validator int_range(long lo, long hi);  ///< a whole number in [lo, hi]
+CLI::Validator uint64_text();             ///< a decimal 0 … 2^64 − 1 (no sign, no overflow)
+
 /// Adds --case --dyn --set --dt --horizon --spec --zbar --eps --allow-unstable --integrator
 /// --rtol --atol --batch --threads and, with `random_scenarios`, --scenarios --seed --hold
-/// --buses --scenarios-file --allow-unbounded.
+/// --buses --scenarios-file --validate-file --allow-unbounded.
 void add_problem_flags(CLI::App* cmd, ProblemFlags& flags, bool random_scenarios);
 
 /// Resolves the string-valued flags into flags.options (CLI::ValidationError on bad syntax).

@@ -279,12 +279,13 @@ std::string bound_assumption(BoundKind kind) {
              "no convexity, only i.i.d. scenarios; k is the support size of the solution (1 for "
              "mu*)";
     case BoundKind::convex:
-      return "one-variable convex scenario program: every scenario's feasible set is an interval "
-             "[0, mu_i*] (the monotonicity audit passed), so mu* is the smallest of Q i.i.d. "
-             "thresholds";
+      return "one-variable convex scenario program: assumes every scenario's feasible set is an "
+             "interval [0, mu_i*] (exact for the linearised model; nadir bisect's audit can only fail "
+             "to find a break), so that mu* is the smallest of Q i.i.d. thresholds";
     case BoundKind::discard:
-      return "one-variable convex scenario program with the r smallest thresholds discarded "
-             "(feasible sets are intervals; mu* is the (r+1)-th smallest threshold)";
+      return "one-variable convex scenario program with the r smallest thresholds discarded: "
+             "assumes the feasible sets are intervals [0, mu_i*]; mu* is the (r+1)-th smallest "
+             "threshold";
   }
   return {};
 }

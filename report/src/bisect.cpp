@@ -17,6 +17,16 @@ std::string risk_assumption(const engine::Problem& pb, const engine::BisectOptio
          distribution_text(pb) + ", scaled by mu*, breaks the spec with probability at most eps";
 }
 
+std::string convex_assumption(const engine::BisectSummary& s) {
+  if (s.eps_convex)
+    return "assumes the feasible sets are intervals [0, mu_i*] (exact for the linearised model); "
+           "the audit found no break on the critical scenario";
+  if (s.audit.ran)
+    return "withheld: the audit found a break on the critical scenario (an infeasible mu below mu*), "
+           "so the feasible sets are not all intervals";
+  return "withheld: no audit ran (nothing binds, --audit-points 0, or interrupted)";
+}
+
 namespace {
 
 void answer_text(std::ostream& out, const engine::Problem& pb, const engine::BisectOptions& bo,
@@ -34,20 +44,26 @@ void answer_text(std::ostream& out, const engine::Problem& pb, const engine::Bis
       break;
     default: {
       const bool deterministic = engine::is_deterministic(pb);
-      out << (s.status == engine::BisectStatus::kInterrupted ? "INTERRUPTED: μ̂ = "
-              : deterministic                                 ? "μ* = "
-                                                              : "μ*_Q = ")
-          << s.mu_star << " p.u. (" << s.mu_star * base << " MW per disturbed bus), within " << s.grid_step
-          << " p.u.\n";
+      if (s.status == engine::BisectStatus::kInterrupted) {
+        out << "INTERRUPTED after " << s.checked << " of " << pb.Q << " scenarios: μ̂ = " << s.mu_star << " p.u. ("
+            << s.mu_star * base << " MW per disturbed bus), within " << s.grid_step << " p.u.\n"
+            << "  (μ*_N of the N = " << s.checked << " scenarios of the rounds that completed: an upper bound "
+            << "on μ*_Q over all " << pb.Q << ")\n";
+        if (s.critical_scenario < 0) break;
+      } else {
+        out << (deterministic ? "μ* = " : "μ*_Q = ") << s.mu_star << " p.u. (" << s.mu_star * base
+            << " MW per disturbed bus), within " << s.grid_step << " p.u.\n";
+      }
       if (s.disturbance) out << disturbance_text(pb, *s.disturbance) << "\n";
-      if (s.status == engine::BisectStatus::kInterrupted)
-        out << "  (an upper bound on μ*_Q over the scenarios checked before the interruption)\n";
       if (!deterministic) {
         out << "critical scenario: " << s.critical_scenario << " (0-based)";
         if (bo.discard > 0) out << " after discarding " << bo.discard;
         out << "\n";
       }
-      out << "binding requirement: " << binding_text(pb, s.critical_at_mu_star.decision) << "\n";
+      if (s.critical_at_mu_star.interrupted())
+        out << "binding requirement: not known (interrupted)\n";
+      else
+        out << "binding requirement: " << binding_text(pb, s.critical_at_mu_star.decision) << "\n";
       if (s.metrics)
         out << "frequency of the " << (deterministic ? "response" : "critical scenario") << " at μ*:\n"
             << metrics_text(*s.metrics);
@@ -66,16 +82,24 @@ void no_risk_text(std::ostream& out, const engine::Problem& pb, const engine::Bi
 
 void risk_text(std::ostream& out, const engine::Problem& pb, const engine::BisectOptions& bo,
                const engine::BisectSummary& s) {
-  out << "\nrisk, confidence 1 − β = " << 1.0 - bo.beta << ":\n";
+  const bool interrupted = s.status == engine::BisectStatus::kInterrupted;
+  if (interrupted && s.risk_Q < 1) {
+    out << "\nrisk: no statement (no round of scenarios completed before the interruption)\n";
+    return;
+  }
+  out << "\nrisk, confidence 1 − β = " << 1.0 - bo.beta;
+  if (interrupted) out << ", for the " << s.risk_Q << " scenarios checked (not Q = " << pb.Q << ")";
+  out << ":\n";
   out << "  ε = " << s.eps_nonconvex << "  non-convex bound of the paper (support size s* = " << s.support_size
       << "): holds whatever the shape of the feasible sets\n";
   if (s.eps_convex)
-    out << "  ε = " << *s.eps_convex << "  one-variable convex bound: holds because the audit found "
-        << "the critical feasible set an interval [0, μ*]\n";
+    out << "  ε = " << *s.eps_convex << "  one-variable convex bound: assumes the feasible sets are intervals "
+        << "[0, μ_i*] (exact for the linearised model); the audit found no break on the critical scenario\n";
   else if (!s.breaks.empty())
     out << "  convex bound withheld: the refinement found a feasible set that is not an interval\n";
   else if (s.audit.ran)
-    out << "  convex bound withheld: the audit found a feasible set that is not an interval\n";
+    out << "  convex bound withheld: the audit found a break on the critical scenario (an infeasible μ below μ*), "
+        << "so the feasible sets are not all intervals\n";
   else
     out << "  convex bound withheld: no audit ran (nothing binds, --audit-points 0, or interrupted)\n";
   out << "  i.e. " << risk_assumption(pb, bo) << "\n";
@@ -89,13 +113,29 @@ void risk_text(std::ostream& out, const engine::Problem& pb, const engine::Bisec
         << " (first: scenario " << b.scenario << " infeasible at μ = " << b.infeasible_mu
         << " p.u., feasible at μ = " << b.feasible_mu << " p.u.); their thresholds depend on the search\n";
   }
-  if (s.validation.ran)
-    out << "validation: " << s.validation.violations << " of " << s.validation.scenarios
-        << " fresh scenarios violate the spec at μ* (rate " << s.validation.rate << ", Clopper–Pearson upper bound "
-        << s.validation.clopper_pearson_upper << ")\n";
+  if (s.validation.ran) {
+    out << "validation: " << s.validation.violations << " of " << s.validation.scenarios;
+    if (pb.options.scenario_kind == engine::ScenarioKind::kFile)
+      out << " scenarios of " << pb.options.validation_file;
+    else
+      out << " fresh scenarios";
+    out << " violate the spec at μ* (rate " << s.validation.rate << ", Clopper–Pearson upper bound "
+        << s.validation.clopper_pearson_upper << " at confidence " << 1.0 - bo.beta << ")";
+    if (s.validation.interrupted) out << " — interrupted: only the batches that completed";
+    out << "\n";
+  }
   for (const auto& p : s.curve)
     out << "  curve r = " << p.discarded << ": μ* = " << p.mu_star << ", ε(non-convex) = " << p.eps_nonconvex
         << ", ε(discarding, convex) = " << p.eps_discard << "\n";
+}
+
+// Simulations counted as violations for want of a trajectory (issue 19, item 12).
+void solver_text(std::ostream& out, const engine::BisectSummary& s) {
+  if (s.diverged == 0 && s.solver_failures == 0) return;
+  out << "solver: " << s.diverged << " simulation(s) diverged (NaN/Inf state) and " << s.solver_failures
+      << " CVODE run(s) failed; each was counted as a violation\n"
+      << "warning: μ* may be lowered by these: a failure below a scenario's true threshold makes it look "
+      << "infeasible there (tighten or loosen --rtol/--atol, or use a smaller Δt)\n";
 }
 
 }  // namespace
@@ -115,6 +155,7 @@ std::string bisect_text(const engine::Problem& pb, const engine::BisectOptions& 
     if (deterministic) no_risk_text(out, pb, s);
     else risk_text(out, pb, bo, s);
   }
+  solver_text(out, s);
   out << "counts: " << s.simulations << " simulations, " << s.scenario_steps << " scenario-steps ("
       << std::setprecision(3) << static_cast<double>(s.scenario_steps) / static_cast<double>(s.full_pass_steps)
       << " × one full pass), " << s.refinements << " refinements, wall " << s.wall_seconds << " s\n";
@@ -138,13 +179,17 @@ Json bisect_json(const engine::Problem& pb, const engine::BisectOptions& bo, con
   risk["beta"] = bo.beta;
   risk["eps_nonconvex"] = s.eps_nonconvex;
   risk["eps_convex"] = s.eps_convex ? Json(*s.eps_convex) : Json(nullptr);
-  risk["assumption"] = risk_assumption(pb, bo);
+  risk["assumption"] = risk_assumption(pb, bo) + "; eps_nonconvex holds whatever the shape of the feasible "
+                       "sets; eps_convex " + convex_assumption(s);
+  risk["convex_assumption"] = convex_assumption(s);
+  risk["Q"] = s.risk_Q;  // the scenarios the bounds are for (fewer than Q after an interruption)
   if (engine::is_deterministic(pb)) {
     j["risk"] = nullptr;
     j["risk_note"] = engine::no_risk_reason(pb);
   } else {
     j["risk"] = risk;
   }
+  j["checked"] = s.checked;
   j["disturbance"] = s.disturbance ? disturbance_json(pb, *s.disturbance) : Json(nullptr);
   j["metrics"] = s.metrics ? metrics_json(*s.metrics) : Json(nullptr);
   j["binding"] = s.critical_scenario >= 0 ? binding_json(pb, s.critical_at_mu_star.decision)
@@ -174,7 +219,23 @@ Json bisect_json(const engine::Problem& pb, const engine::BisectOptions& bo, con
   val["violations"] = s.validation.violations;
   val["rate"] = s.validation.rate;
   val["clopper_pearson_upper"] = s.validation.clopper_pearson_upper;
+  val["interrupted"] = s.validation.interrupted;
+  if (pb.options.scenario_kind == engine::ScenarioKind::kFile)
+    val["file"] = pb.options.validation_file.empty() ? Json(nullptr) : Json(pb.options.validation_file);
   j["validation"] = val;
+  j["diverged"] = s.diverged;
+  j["solver_failures"] = s.solver_failures;
+  Json opts;  // every option of the search, so that the JSON alone reproduces the run
+  opts["tol"] = bo.tol;
+  opts["mu_max"] = bo.mu_max;
+  opts["beta"] = bo.beta;
+  opts["discard"] = bo.discard;
+  opts["curve"] = bo.curve;
+  opts["audit_points"] = bo.audit_points;
+  opts["round_size"] = bo.round_size;
+  opts["validate"] = bo.validate;
+  opts["all"] = bo.naive;
+  j["bisect_options"] = opts;
   if (!s.curve.empty()) {
     Json c = Json::array();
     for (const auto& p : s.curve)
@@ -267,7 +328,8 @@ std::string bisect_svg(const engine::Problem& pb, const engine::BisectOptions& b
   } else {
     sub << "μ*_Q = " << plot::format_number(s.mu_star, 7) << " p.u.; risk ε ≤ "
         << plot::format_number(s.eps_nonconvex, 4) << " (non-convex)";
-    if (s.eps_convex) sub << ", ≤ " << plot::format_number(*s.eps_convex, 4) << " (convex, audit passed)";
+    if (s.eps_convex)
+      sub << ", ≤ " << plot::format_number(*s.eps_convex, 4) << " (convex: assumes interval feasible sets; audit found no break)";
     sub << " with confidence " << plot::format_number(1.0 - bo.beta, 4);
   }
   b.critical.subtitle.insert(b.critical.subtitle.begin(), sub.str());

@@ -83,6 +83,17 @@ Json problem_json(const engine::Problem& pb) {
                              {"dt_for_90_percent", json_number(pb.stability.dt_for_90_percent)}};
   j["spec"] = pb.spec_label;
   j["eps"] = pb.options.eps;
+  // What reproduces the run with the JSON alone (issue 19, item 14): every --set in order, the
+  // sidecar, z̄ and the scenario count.
+  Json settings = Json::array();
+  for (const auto& [name, value] : pb.options.settings) settings.push_back({{"name", name}, {"value", value}});
+  j["settings"] = settings;
+  j["dyn"] = pb.options.sidecar.empty() ? Json(nullptr) : Json(pb.options.sidecar);
+  const auto params = pb.spec.param_values();
+  const auto zbar = params.find("zbar");
+  j["zbar"] = zbar != params.end() ? Json(zbar->second) : Json(nullptr);
+  j["Q"] = pb.Q;
+  j["allow_unstable"] = pb.options.allow_unstable;
   j["integrator"] = engine::to_string(pb.options.integrator);
   if (pb.options.integrator == engine::Integrator::kCvode) {
     j["rtol"] = pb.options.rtol;
@@ -97,6 +108,7 @@ Json problem_json(const engine::Problem& pb) {
     case engine::ScenarioKind::kFile:
       sc["kind"] = "file";
       sc["file"] = pb.options.scenarios_file;
+      sc["allow_unbounded"] = pb.options.allow_unbounded;
       break;
     case engine::ScenarioKind::kProfile:
       sc["kind"] = "profile";
@@ -142,7 +154,8 @@ std::string distribution_text(const engine::Problem& pb) {
   const auto& md = pb.build.model;
   std::ostringstream s;
   if (pb.options.scenario_kind == engine::ScenarioKind::kFile)
-    return "the empirical distribution of the scenarios in " + pb.options.scenarios_file;
+    return "the process that produced the scenarios in " + pb.options.scenarios_file +
+           " (its scenarios taken as independent draws of it)";
   if (pb.options.scenario_kind == engine::ScenarioKind::kProfile) {
     if (pb.options.profile == "scenario2")
       return "the paper's Scenario 2 family (a loss a ~ U(0, 1] per bus recovering in stages, then "

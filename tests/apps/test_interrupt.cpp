@@ -262,4 +262,53 @@ TEST(Interrupt, SigtermDuringScreenKeepsWholeRowsAndResumeFinishesTheTable) {
   fs::remove_all(dir);
 }
 
+// Issue 19, class 5: the stop flag is polled inside every simulation, so a signal during a long
+// validation or during a round of CVODE refinements ends the run within seconds, not at the end
+// of the round (minutes before). The bounds below are generous for a shared or sanitized build.
+int interrupt_soon(const Child& c, int sig, double settle_s, double within_s, std::string& err) {
+  if (!wait_for_handler(c.pid, sig, 120.0)) {
+    err = slurp(c.err);
+    ADD_FAILURE() << "the command never installed its signal handler\n" << err;
+    return wait_exit(c.pid, 10.0);
+  }
+  std::this_thread::sleep_for(std::chrono::duration<double>(settle_s));
+  ::kill(c.pid, sig);
+  const int code = wait_exit(c.pid, within_s);
+  err = slurp(c.err);
+  return code;
+}
+
+TEST(Interrupt, SigtermDuringALongValidationStopsWithinSeconds) {
+  const fs::path dir = fresh_dir("int_validate");
+  const fs::path json = dir / "result.json";
+  // 10 scenarios are bisected at once; then 10^8 validation simulations would take hours.
+  const Child c = spawn_nadir({"bisect", "--case", "smib", "--scenarios", "10", "--validate", "100000000",
+                               "--json", json.string()},
+                              dir);
+  std::string err;
+  EXPECT_EQ(interrupt_soon(c, SIGTERM, 3.0, 30.0, err), 130) << err;
+  const auto j = nlohmann::json::parse(slurp(json));
+  EXPECT_EQ(j["status"], "interrupted");
+  EXPECT_TRUE(j["validation"]["interrupted"].get<bool>());
+  EXPECT_LT(j["validation"]["scenarios"].get<long>(), 100000000);
+  EXPECT_EQ(j["checked"], 10) << "the search itself completed";
+  expect_no_temporaries(dir);
+  fs::remove_all(dir);
+}
+
+TEST(Interrupt, SigintDuringCvodeRefinementsStopsWithinSeconds) {
+  const fs::path dir = fresh_dir("int_cvode");
+  const fs::path json = dir / "result.json";
+  const Child c = spawn_nadir({"bisect", "--case", "ieee9", "--integrator", "cvode", "--horizon", "60",
+                               "--scenarios", "1000", "--json", json.string()},
+                              dir);
+  std::string err;
+  EXPECT_EQ(interrupt_soon(c, SIGINT, 2.0, 60.0, err), 130) << err;
+  const auto j = nlohmann::json::parse(slurp(json));
+  EXPECT_EQ(j["status"], "interrupted");
+  EXPECT_LT(j["checked"].get<long>(), 1000);
+  EXPECT_EQ(j["risk"]["Q"], j["checked"]) << "the bound is for the scenarios checked only";
+  fs::remove_all(dir);
+}
+
 }  // namespace

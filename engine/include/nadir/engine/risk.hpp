@@ -6,7 +6,8 @@
 //  * nonconvex (the paper's, Garatti & Campi 2024, Thm. 6, "wait-and-judge"): ε(k; Q, β) = 1 − t,
 //    t the unique root in (0, 1) of (β/(Q+1)) Σ_{q=k..Q} C(q,k) t^(q−k) − C(Q,k) t^(Q−k) = 0,
 //    ε(Q) = 1, with k the support size s* (1 for μ*_Q, docs/method.md §7). Valid without convexity.
-//  * convex: the feasible sets are intervals [0, μ_i*] (the monotonicity audit passed), so μ*_Q is
+//  * convex: assumes the feasible sets are intervals [0, μ_i*] (exact for the linearised model; the
+//    audit of bisect can only fail to find a break), so μ*_Q is
 //    the smallest of Q i.i.d. thresholds and P{V > ε} ≤ (1 − ε)^Q: ε = 1 − β^(1/Q).
 //  * discard: the same with the r smallest thresholds removed (μ* = the (r+1)-th smallest):
 //    ε is the smallest value with Σ_{i=0..r} C(Q,i) ε^i (1−ε)^(Q−i) ≤ β (a binomial tail).

@@ -20,6 +20,10 @@ struct BisectExtras {
 /// "with confidence 0.9500, a disturbance drawn from …, scaled by mu*, breaks the spec with
 /// probability at most eps": what the risk bound states.
 std::string risk_assumption(const engine::Problem& pb, const engine::BisectOptions& options);
+/// What the convex bound assumes, or why it is withheld (docs/method.md §6): "assumes the feasible
+/// sets are intervals [0, mu_i*] (exact for the linearised model); the audit found no break on the
+/// critical scenario".
+std::string convex_assumption(const engine::BisectSummary& s);
 /// The human report: problem, scenarios, μ*_Q (or why there is none), the disturbance in MW and
 /// the frequency metrics at μ*, risk (or, for a deterministic profile, why there is none), audit,
 /// validation, curve, counts, and the worst-case table.
