@@ -148,7 +148,11 @@ int run_per_bus(const BisectFlags& f, const engine::ProblemOptions& o) {
 
 int run_bisect(BisectFlags& f, CLI::App* cmd) {
   engine::ProblemOptions o = resolve(f.problem, cmd);
-  check_outputs_first({{"--json", f.json}, {"--plot", f.plot}, {"--write-scenarios", f.write_scenarios}}, &o);
+  std::vector<std::pair<std::string, std::string>> merged;  // shard files read by --merge
+  for (const auto& path : f.merge) merged.emplace_back("--merge", path);
+  check_outputs_first({{"--json", f.json}, {"--plot", f.plot}, {"--report", f.report},
+                       {"--write-scenarios", f.write_scenarios}},
+                      &o, merged);
   const auto threads = limit_threads(f.problem.threads);
   auto& bo = f.bisect;
   if (f.per_bus) {

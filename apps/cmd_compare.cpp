@@ -51,7 +51,7 @@ std::vector<double> parse_list(const std::string& text, const std::string& flag)
 
 int run_compare(CompareFlags& f, CLI::App* cmd) {
   engine::ProblemOptions o = resolve(f.problem, cmd);
-  check_outputs_first({{"--json", f.json}, {"--csv", f.csv}, {"--plot", f.plot}}, &o);
+  check_outputs_first({{"--json", f.json}, {"--csv", f.csv}, {"--plot", f.plot}, {"--report", f.report}}, &o);
   const auto threads = limit_threads(f.problem.threads);
   auto& co = f.compare;
   if (!f.dt_list.empty()) co.dt_list = parse_list(f.dt_list, "--dt-list");

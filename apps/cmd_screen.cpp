@@ -57,7 +57,7 @@ int run_screen(ScreenFlags& f, CLI::App* cmd) {
   run.table_path = engine::shard_path(f.out, shard);
   const std::string json_path = engine::shard_path(f.json, shard);
   check_outputs_first({{"--out", run.table_path}, {"--json", json_path}, {"--plot", f.plot},
-                       {"--write-scenarios", f.write_scenarios}},
+                       {"--report", engine::shard_path(f.report, shard)}, {"--write-scenarios", f.write_scenarios}},
                       &o, {{"--points", f.points_file}});
   TableStart start = start_table(run.table_path, engine::table_header(points, bo), run.config_hash, points, shard,
                                  f.resume, f.overwrite);

@@ -29,7 +29,7 @@ struct WorstFlags {
 
 int run_worst_cmd(WorstFlags& f, CLI::App* cmd) {
   engine::ProblemOptions o = resolve(f.problem, cmd);
-  check_outputs_first({{"--json", f.json}, {"--write-witness", f.write_witness}}, &o);
+  check_outputs_first({{"--json", f.json}, {"--write-witness", f.write_witness}, {"--report", f.report}}, &o);
   const auto threads = limit_threads(f.problem.threads);
   const bool with_q = cmd->count("--scenarios") > 0 || o.scenario_kind == engine::ScenarioKind::kFile;
   if (!with_q) o.scenarios = 1;  // the scenario set is not used

@@ -48,8 +48,19 @@ void BisectOptions::validate_options(long Q) const {
     fail("discard = " + std::to_string(discard) + ": must be in 0 … Q−1 = " + std::to_string(Q - 1));
   if (curve >= Q)
     fail("curve = " + std::to_string(curve) + ": must be below Q = " + std::to_string(Q));
-  if (audit_points < 0)
-    fail("audit_points = " + std::to_string(audit_points) + ": must be ≥ 0 (default 50)");
+  // Each curve point inverts a binomial tail (eps_discard) and the audit simulates every point on
+  // each of the r + 1 critical scenarios: bounded, so that a typo cannot start a run of days.
+  if (curve < -1 || curve > kMaxCurve)
+    throw OptionError("BisectOptions.curve = " + std::to_string(curve) + ": must lie in 0 … " +
+                      std::to_string(kMaxCurve) + " (−1: no curve)");
+  if (audit_points < 0 || audit_points > kMaxAuditPoints)
+    throw OptionError("BisectOptions.audit_points = " + std::to_string(audit_points) + ": must lie in 0 … " +
+                      std::to_string(kMaxAuditPoints) + " (default 50)");
+  if (static_cast<double>(discard + 1) * audit_points > kMaxAuditSimulations)
+    throw OptionError("BisectOptions.audit_points = " + std::to_string(audit_points) + " with discard = " +
+                      std::to_string(discard) + ": the audit would run (discard + 1) × audit_points = " +
+                      std::to_string((discard + 1LL) * audit_points) + " simulations, more than " +
+                      std::to_string(kMaxAuditSimulations) + "; use fewer audit points");
   if (validate < 0) fail("validate = " + std::to_string(validate) + ": must be ≥ 0");
   if (round_size < 1) fail("round_size = " + std::to_string(round_size) + ": must be ≥ 1");
   if (refine_lanes < 8 || refine_lanes > 256)

@@ -91,7 +91,8 @@ void BisectShardResult::validate() const {
       throw InputError(what + "break of scenario " + std::to_string(b.scenario) +
                        " is not an infeasible grid point below a feasible one in [0, mu_max]");
   }
-  if (refinements < 0 || refinement_levels < 0) throw InputError(what + "refinement counts must be ≥ 0");
+  if (refinements < 0 || refinement_levels < 0 || diverged < 0 || solver_failures < 0)
+    throw InputError(what + "refinement and failure counts must be ≥ 0");
 }
 
 BisectShardResult bisect_shard(const Problem& problem, const BisectOptions& options, const Shard& shard,
@@ -144,6 +145,8 @@ BisectShardResult bisect_shard(const Problem& problem, const BisectOptions& opti
   r.shared_bound_rounds = s.shared_bound_rounds;
   r.simulations = s.simulations;
   r.scenario_steps = s.scenario_steps;
+  r.diverged = s.diverged;
+  r.solver_failures = s.solver_failures;
   r.wall_seconds = s.wall_seconds;
   return r;
 }
@@ -189,7 +192,7 @@ BisectSummary merge_bisect_shards(const Problem& problem, const BisectOptions& o
   // The union of the shards' kept thresholds holds the `keep` smallest of all Q.
   std::set<long> ids;
   long refinements = 0, levels = 0;
-  long long simulations = 0, steps = 0;
+  long long simulations = 0, steps = 0, diverged = 0, solver_failures = 0;
   std::vector<RefinementBreak> breaks;
   for (const BisectShardResult& s : shards) {
     for (const auto& [t, i] : s.smallest) ids.insert(i);
@@ -198,6 +201,8 @@ BisectSummary merge_bisect_shards(const Problem& problem, const BisectOptions& o
     levels += s.refinement_levels;
     simulations += s.simulations;
     steps += s.scenario_steps;
+    diverged += s.diverged;
+    solver_failures += s.solver_failures;
   }
   // Padding up to `keep` with the lowest other scenarios (none of them can be among the `keep`
   // smallest: each is above the keep-th of its shard), so the options are valid as they are.
@@ -229,20 +234,33 @@ BisectSummary merge_bisect_shards(const Problem& problem, const BisectOptions& o
     for (const RefinementBreak& b : breaks)
       if (seen.insert(b.scenario).second) s.breaks.push_back(b);
   }
-  // Risk for the whole Q, with the same formulas as bisect (docs/method.md §7).
-  s.eps_nonconvex = eps_nonconvex(s.support_size, Q, options.beta);
+  // Risk for the whole Q, with the same formulas as bisect (docs/method.md §7): every shard
+  // completed (check_shards), so all Q scenarios are checked. An interrupted merge makes no
+  // statement (its subset's counts mean nothing for the whole Q).
   s.eps_convex.reset();
-  if (s.audit.ran && s.audit.passed && s.breaks.empty())
-    s.eps_convex = options.discard == 0 ? eps_convex(Q, options.beta) : eps_discard(options.discard, Q, options.beta);
-  for (CurvePoint& p : s.curve) {
-    p.eps_nonconvex = eps_nonconvex(std::min<long>(p.discarded + 1, Q), Q, options.beta);
-    p.eps_discard = p.discarded == 0 ? eps_convex(Q, options.beta) : eps_discard(p.discarded, Q, options.beta);
+  if (s.status == BisectStatus::kInterrupted) {
+    s.checked = 0;
+    s.risk_Q = 0;
+    s.eps_nonconvex = 1.0;
+    for (CurvePoint& p : s.curve) p.eps_nonconvex = p.eps_discard = 1.0;
+  } else {
+    s.checked = Q;
+    s.risk_Q = Q;
+    s.eps_nonconvex = eps_nonconvex(s.support_size, Q, options.beta);
+    if (s.audit.ran && s.audit.passed && s.breaks.empty())
+      s.eps_convex = options.discard == 0 ? eps_convex(Q, options.beta) : eps_discard(options.discard, Q, options.beta);
+    for (CurvePoint& p : s.curve) {
+      p.eps_nonconvex = eps_nonconvex(std::min<long>(p.discarded + 1, Q), Q, options.beta);
+      p.eps_discard = p.discarded == 0 ? eps_convex(Q, options.beta) : eps_discard(p.discarded, Q, options.beta);
+    }
   }
   s.full_pass_steps = static_cast<long long>(Q) * problem.check.euler.steps;
   s.refinements += refinements;
   s.refinement_levels += levels;
   s.simulations += simulations;
   s.scenario_steps += steps;
+  s.diverged += diverged;
+  s.solver_failures += solver_failures;
   describe_critical_scenario(problem, s);  // in the whole problem's numbering, as bisect does
   return s;
 }

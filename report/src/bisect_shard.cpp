@@ -50,6 +50,8 @@ Json bisect_shard_json(const BisectShardFile& f) {
   j["shared_bound_rounds"] = r.shared_bound_rounds;
   j["simulations"] = r.simulations;
   j["scenario_steps"] = r.scenario_steps;
+  j["diverged"] = r.diverged;
+  j["solver_failures"] = r.solver_failures;
   j["wall_seconds"] = r.wall_seconds;
   return j;
 }
@@ -128,6 +130,8 @@ BisectShardFile read_bisect_shard(const std::string& path) {
   r.shared_bound_rounds = j.contains("shared_bound_rounds") ? field<long>(j, "shared_bound_rounds", path) : 0;
   r.simulations = field<long long>(j, "simulations", path);
   r.scenario_steps = field<long long>(j, "scenario_steps", path);
+  r.diverged = field<long long>(j, "diverged", path);
+  r.solver_failures = field<long long>(j, "solver_failures", path);
   r.wall_seconds = field<double>(j, "wall_seconds", path);
   try {
     r.validate();
@@ -245,6 +249,9 @@ std::string bisect_shard_text(const BisectShardFile& f, const std::string& path)
   if (r.shared_bound_rounds > 0)
     out << "; " << r.shared_bound_rounds << " rounds checked at the shared bound (another shard's, lower)";
   out << "\n";
+  if (r.diverged > 0 || r.solver_failures > 0)
+    out << "solver: " << r.diverged << " simulation(s) diverged and " << r.solver_failures
+        << " CVODE run(s) failed, each counted as a violation (the merge warns about them)\n";
   if (path != "-") out << "shard file: " << path << " (merge: nadir merge SHARD FILES --json OUT)\n";
   return out.str();
 }

@@ -59,6 +59,10 @@ enum class Refinement { kSecant, kOctasection };
 const char* to_string(Refinement refinement);           ///< "secant" | "octasection"
 Refinement refinement_from_string(std::string_view text);  ///< InputError naming the choices
 
+inline constexpr int kMaxCurve = 1000;                ///< largest R of --curve
+inline constexpr int kMaxAuditPoints = 100000;        ///< largest K of --audit-points
+inline constexpr long kMaxAuditSimulations = 1000000;  ///< largest (r + 1)·K of one audit
+
 struct BisectOptions {
   double tol = 1e-6;         ///< absolute tolerance on μ (p.u.); grid step h ≤ tol
   double mu_max = 100.0;     ///< search cap (p.u.); a scenario feasible here has μ_i* ≥ μ_max

@@ -76,6 +76,10 @@ struct BisectShardResult {
   long shared_bound_rounds = 0;  ///< rounds checked at another shard's (lower) shared bound
   long long simulations = 0;
   long long scenario_steps = 0;
+  /// Simulations of the shard counted as violations because the state diverged or CVODE failed
+  /// (BisectSummary::diverged, solver_failures); the merge adds them to its own.
+  long long diverged = 0;
+  long long solver_failures = 0;
   double wall_seconds = 0.0;
   /// InputError unless the fields are consistent (shard valid, checked = the shard's count of Q,
   /// smallest sorted, distinct, in the shard, below μ_max, at most `keep`; breaks in the shard,

@@ -8,7 +8,7 @@
 // "mu_max", "grid_step", "keep", "status", "smallest": [{"scenario", "threshold"}, …] (the shard's
 // keep smallest, lexicographic), "breaks": [{"scenario", "infeasible_mu", "feasible_mu"}, …] (the
 // refinement's, BisectSummary::breaks), "refinements", "refinement_levels", "shared_bound_rounds",
-// "simulations", "scenario_steps", "wall_seconds"}.
+// "simulations", "scenario_steps", "diverged", "solver_failures", "wall_seconds"}.
 // Thresholds are written as JSON numbers in their shortest round-trip form: read back, they are
 // the same doubles.
 #include <optional>
