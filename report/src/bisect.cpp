@@ -235,6 +235,8 @@ Json bisect_json(const engine::Problem& pb, const engine::BisectOptions& bo, con
   opts["round_size"] = bo.round_size;
   opts["validate"] = bo.validate;
   opts["all"] = bo.naive;
+  opts["refinement"] = engine::to_string(bo.refinement);
+  opts["refine_lanes"] = bo.refine_lanes;
   j["bisect_options"] = opts;
   if (!s.curve.empty()) {
     Json c = Json::array();

@@ -198,7 +198,8 @@ TEST(BisectCli, ARunIsReproducedFromItsJsonAlone) {
       << p["scenarios"]["hold"].get<double>() << " --tol " << b["tol"].get<double>() << " --mu-max "
       << b["mu_max"].get<double>() << " --beta " << b["beta"].get<double>() << " --discard "
       << b["discard"].get<int>() << " --audit-points " << b["audit_points"].get<int>() << " --round-size "
-      << b["round_size"].get<int>();
+      << b["round_size"].get<int>() << " --refinement " << b["refinement"].get<std::string>()
+      << " --refine-lanes " << b["refine_lanes"].get<int>();
   if (!p["zbar"].is_null()) cmd << " --zbar " << p["zbar"].get<double>();
   std::string buses;
   for (const auto& bus : p["scenarios"]["buses"]) buses += (buses.empty() ? "" : ",") + std::to_string(bus.get<int>());
