@@ -470,19 +470,22 @@ TEST(Bisect, AStopDuringARoundDropsItAndBoundsOnlyTheCheckedScenarios) {
   const Problem pb = make_problem(o);
   const auto checker = pb.make_checker();
   std::atomic<bool> stop{false};
-  // Rounds take 1, 2, 4, … scenarios: stop once scenarios 0 … 2 are done.
+  // Rounds take 1, 2, 4, … scenarios: stop once the round of scenarios 1 and 2 was checked. Its
+  // falsifiers' refinements run after that (the Refiner's levels), so the stop cuts them short:
+  // the scenarios whose answer is known are a prefix 0 … checked−1 of at most those 3.
   auto progress = [&](long done, long, double) {
     if (done >= 3) stop = true;
   };
   const BisectSummary s = bisect(*checker, pb.Q, BisectOptions{}, nullptr, &stop, progress);
   EXPECT_EQ(s.status, BisectStatus::kInterrupted);
-  EXPECT_EQ(s.checked, 3);
-  EXPECT_EQ(s.risk_Q, 3);
+  ASSERT_GE(s.checked, 1);
+  EXPECT_LE(s.checked, 3);
+  EXPECT_EQ(s.risk_Q, s.checked);
   EXPECT_FALSE(s.eps_convex.has_value()) << "no audit after an interruption: no convex bound";
-  const BisectSummary three = bisect(*checker, 3, BisectOptions{});
+  const BisectSummary three = bisect(*checker, s.checked, BisectOptions{});
   EXPECT_EQ(s.mu_star, three.mu_star);
   EXPECT_EQ(s.critical_scenario, three.critical_scenario);
-  EXPECT_EQ(s.eps_nonconvex, eps_nonconvex(three.support_size, 3, 0.05));
+  EXPECT_EQ(s.eps_nonconvex, eps_nonconvex(three.support_size, s.checked, 0.05));
   EXPECT_EQ(s.eps_nonconvex, three.eps_nonconvex);
   // Nothing checked: no statement at all.
   std::atomic<bool> at_once{true};

@@ -305,7 +305,8 @@ TEST_F(ScenarioFiles, NpyHeaderClaimingAHugeShapeIsRefusedBeforeAllocating) {
   write_text("huge.npy", file);
   EXPECT_LE(file.size(), 144u);
   expect_input_error([&] { read_scenarios_file(path("huge.npy"), 2, 3); },
-                     {"huge.npy", "truncated .npy data", "1000000000000 × 48 bytes", "the file has 0"});
+                     {"huge.npy", "truncated .npy data", "shape (1000000000000, 3, 2) needs 48000000000000 bytes",
+                      "the file has 0"});
   // Overflowing products are caught as well (q·N·c·8 beyond 2^64).
   write_text("overflow.npy", npy_bytes("<f8", "(9223372036854775807, 3, 2)", nullptr, 0));
   expect_input_error([&] { read_scenarios_file(path("overflow.npy"), 2, 3); }, {"truncated .npy data"});
