@@ -138,7 +138,8 @@ TEST(Matpower, LoadDampingHasAFloorAtBusesWithoutLoadAndDroopIsOnTheMachineBase)
   // rated 200 MVA: 5 % droop on its rating is 0.05·100/200 = 0.025 pu on the case base.
   std::string text = kFourBus;
   text.replace(text.find("4	1	40, 10"), 10, "4	1	0, 10");
-  text.replace(text.find("2	70	0	100	-100	1.01	100	1"), 29, "2	70	0	100	-100	1.01	200	1");
+  const std::string gen2 = "2	70	0	100	-100	1.01	100	1";  // replaced whole: every row keeps its width
+  text.replace(text.find(gen2), gen2.size(), "2	70	0	100	-100	1.01	200	1");
   const Case c = import_text(text);
   EXPECT_EQ(c.buses[3].D_L, DynamicDefaults::D_L_floor);
   EXPECT_EQ(c.generators[1].R, 0.025);
