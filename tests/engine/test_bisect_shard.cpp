@@ -83,19 +83,27 @@ struct Case {
   long validate;
 };
 
+// The problems every sharded-bisection test runs: smib and ieee9, plain and with discarding, a
+// curve and validation.
+const Case kCases[] = {
+    {"smib", 60.0, 300, 0, -1, 0},
+    {"smib", 60.0, 300, 2, 4, 50},
+    {"ieee9", 4.0, 40, 0, -1, 0},
+    {"ieee9", 4.0, 40, 1, 2, 16},
+};
+
+BisectOptions options_of(const Case& c) {
+  BisectOptions bo;
+  bo.discard = c.discard;
+  bo.curve = c.curve;
+  bo.validate = c.validate;
+  return bo;
+}
+
 TEST(BisectShard, OneThreeAndEightShardsGiveTheUnshardedAnswer) {
-  const Case cases[] = {
-      {"smib", 60.0, 300, 0, -1, 0},
-      {"smib", 60.0, 300, 2, 4, 50},
-      {"ieee9", 4.0, 40, 0, -1, 0},
-      {"ieee9", 4.0, 40, 1, 2, 16},
-  };
-  for (const Case& c : cases) {
+  for (const Case& c : kCases) {
     const Problem pb = make(c.kase, c.horizon, c.Q);
-    BisectOptions bo;
-    bo.discard = c.discard;
-    bo.curve = c.curve;
-    bo.validate = c.validate;
+    const BisectOptions bo = options_of(c);
     const BisectSummary whole = bisect(pb, bo);
     ASSERT_EQ(whole.status, BisectStatus::kOk) << c.kase;  // a binding answer, or the test says little
     for (long n : {1L, 3L, 8L}) {
@@ -197,18 +205,9 @@ SharedRun sharded_with_bound(const Problem& pb, const BisectOptions& bo, long co
 }
 
 TEST(BisectShard, SharedBoundGivesTheSameAnswerForFewerScenarioSteps) {
-  const Case cases[] = {
-      {"smib", 60.0, 300, 0, -1, 0},
-      {"smib", 60.0, 300, 2, 4, 50},
-      {"ieee9", 4.0, 40, 0, -1, 0},
-      {"ieee9", 4.0, 40, 1, 2, 16},
-  };
-  for (const Case& c : cases) {
+  for (const Case& c : kCases) {
     const Problem pb = make(c.kase, c.horizon, c.Q);
-    BisectOptions bo;
-    bo.discard = c.discard;
-    bo.curve = c.curve;
-    bo.validate = c.validate;
+    const BisectOptions bo = options_of(c);
     const BisectSummary whole = bisect(pb, bo);
     // Every threshold (naive run): the `keep`-th smallest of all Q is what any offered bound must
     // stay at or above, or a shard could prune a scenario the answer needs.
