@@ -109,7 +109,7 @@ int run_shard(BisectFlags& f, const engine::Problem& pb, const engine::BisectOpt
   file.config_hash = hash;
   file.command = reproducible_arguments();
   file.cwd = std::filesystem::current_path().string();
-  write_text_atomic(path, report::json_text(report::bisect_shard_json(file)));
+  write_text_atomic(path, report::json_text(with_logged_warnings(report::bisect_shard_json(file))));
   if (!f.quiet) std::cout << "(" << choice.origin << ")\n" << report::bisect_shard_text(file, path);
   return file.result.status == engine::BisectStatus::kInterrupted ? kExitInterrupted : kExitOk;
 }
@@ -142,7 +142,7 @@ int run_per_bus(const BisectFlags& f, const engine::ProblemOptions& o) {
   }
   if (t.first) print_warnings(t.first->warnings);
   if (!f.quiet && f.json != "-") std::cout << report::per_bus_text(t);
-  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(report::per_bus_json(t)));
+  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(with_logged_warnings(report::per_bus_json(t))));
   return t.interrupted ? kExitInterrupted : kExitOk;
 }
 
@@ -219,7 +219,7 @@ int run_bisect(BisectFlags& f, CLI::App* cmd) {
 
   const report::BisectExtras extras{worst ? &*worst : nullptr, f.all};
   if (!f.quiet && f.json != "-") std::cout << report::bisect_text(pb, bo, s, extras);
-  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(report::bisect_json(pb, bo, s, extras)));
+  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(with_logged_warnings(report::bisect_json(pb, bo, s, extras))));
   if ((!f.plot.empty() || !f.report.empty()) && s.status != engine::BisectStatus::kInterrupted) {
     const engine::CriticalResponse critical = engine::critical_response(pb, s, bo);
     if (!f.plot.empty()) write_text_atomic(f.plot, report::bisect_svg(pb, bo, s, critical, f.all));

@@ -51,7 +51,7 @@ int run_case(const CaseArgs& a) {
   (a.json_path == "-" ? std::cerr : std::cout) << report::case_text(cs);
   if (const std::string w = report::case_stability_warning(cs); !w.empty()) print_warnings({w});
   if (!a.json_path.empty()) {
-    write_text_atomic(a.json_path, report::case_json(cs).dump(1) + "\n");
+    write_text_atomic(a.json_path, with_logged_warnings(report::case_json(cs)).dump(1) + "\n");
   }
   return kExitOk;
 }

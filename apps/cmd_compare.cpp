@@ -81,7 +81,7 @@ int run_compare(CompareFlags& f, CLI::App* cmd) {
     write_text_atomic(f.plot, report::compare_svg(probe, s));
   if (!f.report.empty() && s.status != engine::CompareStatus::kInterrupted)
     write_text_atomic(f.report, report::compare_html(probe, o, co, s, invocation(o)));
-  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(report::compare_json(probe, o, co, s)));
+  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(with_logged_warnings(report::compare_json(probe, o, co, s))));
   return s.status == engine::CompareStatus::kInterrupted ? kExitInterrupted : kExitOk;
 }
 

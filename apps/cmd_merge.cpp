@@ -82,7 +82,7 @@ int run_merge(MergeFlags& f) {
   }
   const engine::Table merged = engine::merge_tables(tables);
   write_text_atomic(f.out, engine::table_text(merged));
-  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(report::merge_json(f.files, merged)));
+  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(with_logged_warnings(report::merge_json(f.files, merged))));
   if (!f.quiet && f.out != "-" && f.json != "-") std::cout << report::merge_text(f.files, merged, f.out);
   return kExitOk;
 }

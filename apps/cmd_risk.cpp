@@ -7,6 +7,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "log.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/risk.hpp"
 #include "nadir/report/risk.hpp"
@@ -73,7 +74,7 @@ Runner add_risk_command(CLI::App& parent) {
       else
         o.validate();
     } catch (const engine::InputError& e) {
-      if (!f->json.empty()) write_json(report::json_text(report::risk_error_json("usage_error", e.what())));
+      if (!f->json.empty()) write_json(report::json_text(with_logged_warnings(report::risk_error_json("usage_error", e.what()))));
       throw CLI::ValidationError("nadir risk", e.what());
     }
 
@@ -81,13 +82,13 @@ Runner add_risk_command(CLI::App& parent) {
     try {
       s = inverse ? engine::min_scenarios_for(o, f->target) : engine::evaluate_risk(o);
     } catch (const engine::InputError& e) {
-      if (!f->json.empty()) write_json(report::json_text(report::risk_error_json("bad_input", e.what())));
+      if (!f->json.empty()) write_json(report::json_text(with_logged_warnings(report::risk_error_json("bad_input", e.what()))));
       throw;
     }
 
     const std::optional<double> target = inverse ? std::optional<double>(f->target) : std::nullopt;
     if (f->json != "-") std::cout << report::risk_text(s, target);
-    if (!f->json.empty()) write_json(report::json_text(report::risk_json(s, target)));
+    if (!f->json.empty()) write_json(report::json_text(with_logged_warnings(report::risk_json(s, target))));
     return int{kExitOk};
   };
 }

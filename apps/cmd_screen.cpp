@@ -101,7 +101,7 @@ int run_screen(ScreenFlags& f, CLI::App* cmd) {
     write_text_atomic(engine::shard_path(f.report, shard),
                       report::screen_html(run, s, table, warnings, invocation(o)));
   }
-  if (!json_path.empty()) write_text_atomic(json_path, report::json_text(report::screen_json(run, s, table)));
+  if (!json_path.empty()) write_text_atomic(json_path, report::json_text(with_logged_warnings(report::screen_json(run, s, table))));
   return s.status == engine::ScreenStatus::kInterrupted ? kExitInterrupted : kExitOk;
 }
 

@@ -47,7 +47,7 @@ int run_simulate(SimulateFlags& f, CLI::App* cmd) {
   if (!f.csv.empty()) write_text_atomic(f.csv, report::trajectory_csv(pb, tr.trajectory));
   if (!f.plot.empty()) write_text_atomic(f.plot, report::simulate_svg(pb, f.scenario, f.mu, tr));
   if (!f.quiet && f.json != "-") std::cout << report::simulate_text(pb, f.scenario, f.mu, tr);
-  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(report::simulate_json(pb, f.scenario, f.mu, tr)));
+  if (!f.json.empty()) write_text_atomic(f.json, report::json_text(with_logged_warnings(report::simulate_json(pb, f.scenario, f.mu, tr))));
   return kExitOk;
 }
 

@@ -57,7 +57,7 @@ std::map<std::string, double> parse_sets(const std::vector<std::string>& sets) {
 int run_list(const StlArgs& a) {
   const auto infos = stl::preset_infos();
   if (a.json != "-") std::cout << report::preset_list_text(infos);
-  if (!a.json.empty()) write_text_atomic(a.json, report::json_text(report::preset_list_json(infos)));
+  if (!a.json.empty()) write_text_atomic(a.json, report::json_text(with_logged_warnings(report::preset_list_json(infos))));
   return kExitOk;
 }
 
@@ -81,9 +81,9 @@ int run_stl(const StlArgs& a) {
   o.round_bounds = a.round_bounds;
   o.all = a.all;
   const engine::SignalSummary s = engine::evaluate_signal(o);
-  for (const auto& w : s.warnings) std::cerr << "nadir stl: warning: " << w << "\n";
+  print_warnings(s.warnings);
   if (a.json != "-") std::cout << report::signal_text(o, s);
-  if (!a.json.empty()) write_text_atomic(a.json, report::json_text(report::signal_json(o, s)));
+  if (!a.json.empty()) write_text_atomic(a.json, report::json_text(with_logged_warnings(report::signal_json(o, s))));
   return kExitOk;
 }
 

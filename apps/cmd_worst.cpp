@@ -49,7 +49,7 @@ int run_worst_cmd(WorstFlags& f, CLI::App* cmd) {
   }
   if (!f.quiet && f.json != "-") std::cout << report::worst_command_text(pb, w, f.write_witness);
   if (!f.json.empty())
-    write_text_atomic(f.json, report::json_text(report::worst_command_json(pb, w, f.write_witness)));
+    write_text_atomic(f.json, report::json_text(with_logged_warnings(report::worst_command_json(pb, w, f.write_witness))));
   if (!f.report.empty()) {
     std::optional<engine::TrajectoryResult> witness;
     if (w.falsifier.found) witness = engine::witness_response(pb, w.falsifier);

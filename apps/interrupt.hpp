@@ -5,6 +5,8 @@
 #include <atomic>
 #include <string>
 
+#include "log.hpp"
+
 namespace nadir::app {
 
 /// Installs the SIGINT/SIGTERM handler for its lifetime (then restores the default).
@@ -18,10 +20,11 @@ class StopOnSignal {
   const std::atomic<bool>* flag() const;
 };
 
-/// A progress line on stderr, redrawn in place ("\r"), only when `enabled` (a terminal).
+/// A progress line on stderr, redrawn in place ("\r"), only when `enabled` (a terminal) and the
+/// log level shows info lines (not with --quiet or --log-level warning; apps/log.hpp).
 class ProgressLine {
  public:
-  ProgressLine(bool enabled, int clear_width) : enabled_(enabled), width_(clear_width) {}
+  ProgressLine(bool enabled, int clear_width) : enabled_(enabled && info_enabled()), width_(clear_width) {}
   ~ProgressLine() { clear(); }
   bool enabled() const { return enabled_; }
   /// Redraws the line with `text` (after blanking it when `blank_first`).

@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "output.hpp"
 #include "errors.hpp"
+#include "log.hpp"
 #include "nadir/version.hpp"
 
 namespace nadir::app {
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   add(add_worst_command(app));
   add(add_screen_command(app));
   add(add_merge_command(app));
+  for (auto& [sub, run] : commands) add_log_flags(sub);  // --log-level, --verbose, --quiet
 
   try {
     app.parse(argc, argv);
@@ -57,7 +59,13 @@ int main(int argc, char** argv) {
     return kExitOk;
   }
   for (auto& [sub, run] : commands) {
-    if (sub->parsed()) return run_guarded(run);
+    if (sub->parsed()) {
+      return run_guarded([&, sub = sub, run = run] {
+        start_logging(*sub);
+        log_debug("nadir " + std::string(nadir::kVersion) + " (git " + nadir::kGitCommit + "): " + sub->get_name());
+        return run();
+      });
+    }
   }
   std::cout << app.help();
   return kExitUsage;

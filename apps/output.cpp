@@ -14,6 +14,7 @@
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/output_file.hpp"
 #include "nadir/stl/error.hpp"
+#include "log.hpp"
 
 namespace nadir::app {
 
@@ -48,7 +49,7 @@ void check_outputs_first(const std::vector<std::pair<std::string, std::string>>&
 }
 
 void print_warnings(const std::vector<std::string>& warnings) {
-  for (const auto& w : warnings) std::cerr << "nadir: warning: " << w << "\n";
+  for (const auto& w : warnings) log_warning(w);
 }
 
 int with_json_on_error(const char* command, const std::string& json_path, const std::function<int()>& run) {
@@ -58,6 +59,7 @@ int with_json_on_error(const char* command, const std::string& json_path, const 
     j["command"] = command;
     j["status"] = status;
     j["error"] = what;
+    j = with_logged_warnings(std::move(j));  // what was said before the error
     try {
       write_text_atomic(json_path, j.dump(2) + "\n");
     } catch (const std::exception&) {

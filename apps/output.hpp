@@ -1,6 +1,6 @@
 #pragma once
 // Writing results: atomically (temporary file + rename, so a crash never leaves a half file in
-// place of a good one), with "-" meaning standard output; warnings on standard error.
+// place of a good one), with "-" meaning standard output; warnings through apps/log.hpp.
 #include <functional>
 #include <string>
 #include <utility>
@@ -8,6 +8,7 @@
 
 #include "nadir/engine/problem.hpp"
 #include "nadir/report/html.hpp"
+#include "log.hpp"
 
 namespace nadir::app {
 
@@ -29,11 +30,11 @@ void check_outputs_first(const std::vector<std::pair<std::string, std::string>>&
                          const engine::ProblemOptions* problem,
                          std::vector<std::pair<std::string, std::string>> inputs = {});
 
-/// Prints each warning to stderr as one "nadir: warning: …" line.
+/// Logs each warning (apps/log.hpp: "nadir: warning: …" on stderr, and kept for the JSON).
 void print_warnings(const std::vector<std::string>& warnings);
 
 /// Runs a command; when it throws and json_path is set, first writes
-/// {"command", "status": "usage_error" | "bad_input" | "internal_error", "error"} there, so a
+/// {"command", "status": "usage_error" | "bad_input" | "internal_error", "error", "warnings"} there, so a
 /// caller that asked for JSON always gets a file with a status, then rethrows (the exit code and
 /// the message on stderr stay those of run_guarded).
 int with_json_on_error(const char* command, const std::string& json_path, const std::function<int()>& run);

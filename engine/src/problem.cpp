@@ -7,6 +7,8 @@
 #include <set>
 #include <sstream>
 
+#include <spdlog/spdlog.h>
+
 #include "nadir/engine/case_summary.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/sim/case_io.hpp"
@@ -316,6 +318,11 @@ Problem make_problem(const ProblemOptions& options) {
   pb.check.cvode.rtol = options.rtol;
   pb.check.cvode.atol = options.atol;
   pb.check.hold_steps = pb.hold_steps;
+  // --verbose (apps/log.hpp): what was assembled, before the long run starts.
+  spdlog::debug("problem: case '{}' ({} generator buses, {} other buses, {} lines, {} states), "
+                "spec '{}', dt = {} s, {} steps ({} s), Q = {} scenarios, integrator {}",
+                options.case_name, md.m, md.n, md.lines, md.nx, pb.spec_label, pb.dt, pb.steps,
+                pb.horizon, pb.Q, to_string(options.integrator));
   return pb;
 }
 
