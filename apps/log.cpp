@@ -70,11 +70,11 @@ void add_log_flags(CLI::App* cmd) {
   static const std::string level_help =
       "Messages on stderr from this level up: trace, debug, info (default), warning, error, off";
   static const std::string verbose_help = "Print debug messages too (--log-level debug)";
-  static const std::string quiet_help = "Print only errors on stderr (--log-level error)";
+  static const std::string quiet_help = "Print only warnings and errors on stderr (--log-level warning)";
   cmd->add_option("--log-level", level_help);
   cmd->add_flag("--verbose", verbose_help);
   if (CLI::Option* own = cmd->get_option_no_throw("--quiet"))  // the command's: no text report
-    own->description(own->get_description() + "; only errors on stderr (--log-level error)");
+    own->description(own->get_description() + "; only warnings and errors on stderr (--log-level warning)");
   else
     cmd->add_flag("--quiet", quiet_help);
 }
@@ -100,7 +100,10 @@ void start_logging(const CLI::App& cmd) {
   if (flags > 1)
     throw CLI::ValidationError("--log-level", "give one of --log-level, --verbose and --quiet");
   if (verbose && verbose->count() > 0) level = spdlog::level::debug;
-  if (quiet && quiet->count() > 0) level = spdlog::level::err;
+  // --quiet silences what is routine (notes, progress), never a warning: a warning says the
+  // answer rests on something the user should know (a clipped window, a repaired table), and
+  // scripts and cluster jobs run with --quiet. --log-level error hides warnings too.
+  if (quiet && quiet->count() > 0) level = spdlog::level::warn;
   log.console->set_level(level);
 }
 

@@ -6,9 +6,10 @@
 // info or below (apps/interrupt.hpp). Every command takes
 //   --log-level trace|debug|info|warning|error|off   (default: info)
 //   --verbose   the same as --log-level debug
-//   --quiet     the same as --log-level error; a command with a text report also leaves it out
+//   --quiet     the same as --log-level warning (warnings and errors only, no progress line); a
+//               command with a text report also leaves it out
 // Every warning is kept whatever the level, so a command's JSON lists in "warnings" each warning
-// it printed (or would have printed without --quiet).
+// it printed (or would have printed at a lower level, e.g. --log-level error).
 #include <string>
 #include <vector>
 

@@ -1,7 +1,7 @@
 // End-to-end (the built `nadir`): everything nadir says besides its results takes one voice,
 // "nadir: <level>: …" on stderr (apps/log.hpp); --quiet, --verbose and --log-level set what is
 // shown on every command; and every warning shown on stderr is also in the command's JSON
-// "warnings", with or without --quiet.
+// "warnings", whatever the level.
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -64,21 +64,27 @@ TEST(Logging, EveryWarningOnStderrIsInTheJsonWarnings) {
   std::filesystem::remove(json);
 }
 
-TEST(Logging, QuietShowsNoWarningButTheJsonStillListsThem) {
-  const auto loud = temp_path("log_loud.json"), quiet = temp_path("log_quiet.json");
+TEST(Logging, QuietKeepsTheWarningsAndLogLevelErrorLeavesThemToTheJson) {
+  const auto loud = temp_path("log_loud.json"), quiet = temp_path("log_quiet.json"),
+             silent = temp_path("log_silent.json");
   const CliRun a = run_nadir(matpower_case() + " --json " + loud.string());
   const CliRun b = run_nadir(matpower_case() + " --quiet --json " + quiet.string());
+  const CliRun c = run_nadir(matpower_case() + " --log-level error --json " + silent.string());
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
-  EXPECT_EQ(b.err, "");
-  EXPECT_FALSE(json_warnings(quiet).empty());
-  EXPECT_EQ(json_warnings(quiet), json_warnings(loud));
-  // --log-level error is the same as --quiet for what stderr shows.
-  const CliRun c = run_nadir(matpower_case() + " --log-level error");
-  EXPECT_EQ(c.code, 0);
+  ASSERT_EQ(c.code, 0) << c.err;
+  // --quiet silences notes and progress, never a warning: stderr holds exactly the warnings.
+  EXPECT_FALSE(warning_lines(a.err).empty());
+  EXPECT_EQ(warning_lines(b.err), warning_lines(a.err));
+  EXPECT_EQ(b.err.find("nadir: info: "), std::string::npos) << b.err;
+  // --log-level error shows nothing on stderr, and the JSON still lists every warning.
   EXPECT_EQ(c.err, "");
+  EXPECT_FALSE(json_warnings(silent).empty());
+  EXPECT_EQ(json_warnings(quiet), json_warnings(loud));
+  EXPECT_EQ(json_warnings(silent), json_warnings(loud));
   std::filesystem::remove(loud);
   std::filesystem::remove(quiet);
+  std::filesystem::remove(silent);
 }
 
 TEST(Logging, VerboseAddsDebugLinesInTheSameVoice) {
