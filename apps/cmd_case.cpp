@@ -67,7 +67,9 @@ Runner add_case_command(CLI::App& parent) {
   cmd->add_option("--dyn", a->dyn,
                   "Dynamic data: a JSON sidecar (H, D_G, T, R, D_L, f_s) or, for FILE.raw, a PSS/E "
                   "FILE.dyr");
-  cmd->add_option("--dt", a->dt, "Euler step to check, s (default: the case's recommended step)")
+  cmd->add_option("--dt", a->dt,
+                  "Step to check, s: Euler stability, the step each integrator needs (default: "
+                  "the case's recommended step)")
       ->check(positive_number());
   cmd->add_option("--set", a->sets, "Override a parameter, NAME=VALUE (repeatable), e.g. f_s=50, "
                                     "load_scale=1.2, H@2=3.0")

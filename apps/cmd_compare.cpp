@@ -1,5 +1,5 @@
-// `nadir compare`: the discretisation study. Euler μ*_Q, μ_i* and trajectory errors at every Δt of a
-// list against the CVODE reference (itself shown converged over a list of tolerances), with the
+// `nadir compare`: the discretisation study. Euler's and exp-euler's μ*_Q, μ_i* and trajectory errors
+// at every Δt of a list against the CVODE reference (itself shown converged over a list of tolerances), with the
 // disturbance process held fixed (default) or redrawn every step (`--hold-follows-dt`).
 #include <unistd.h>
 
@@ -26,6 +26,7 @@ struct CompareFlags {
   engine::CompareOptions compare;
   std::string dt_list;
   std::string rtol_list = "1e-6,1e-8,1e-10";
+  std::string integrators = "euler,exp-euler";
   bool follows = false;
   bool quiet = false;
   std::string json;
@@ -56,6 +57,16 @@ int run_compare(CompareFlags& f, CLI::App* cmd) {
   auto& co = f.compare;
   if (!f.dt_list.empty()) co.dt_list = parse_list(f.dt_list, "--dt-list");
   co.rtol_list = parse_list(f.rtol_list, "--rtol-list");
+  co.integrators.clear();
+  {
+    std::stringstream ss(f.integrators);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      if (item != "euler" && item != "exp-euler")
+        throw CLI::ValidationError("--integrators", "'" + item + "' is not euler or exp-euler (CVODE is always the reference)");
+      co.integrators.push_back(engine::integrator_from_string(item));
+    }
+  }
   co.hold_mode = f.follows ? engine::HoldMode::kFollowsDt : engine::HoldMode::kFixed;
   co.hold = o.hold;
   if (f.follows && o.hold > 0.0)
@@ -101,6 +112,9 @@ Runner add_compare_command(CLI::App& parent) {
                   "Steps Δt in s, comma-separated (default: the case's Δt and 1/2, 1/5, 1/10 of it); with the "
                   "fixed hold every Δt must divide the hold");
   cmd->add_option("--rtol-list", f->rtol_list, "CVODE relative tolerances; the smallest is the reference")
+      ->capture_default_str();
+  cmd->add_option("--integrators", f->integrators,
+                  "Fixed-step integrators studied at every Δt, comma-separated: euler, exp-euler")
       ->capture_default_str();
   cmd->add_option("--atol", c.atol_at_tightest,
                   "CVODE absolute tolerance at the smallest rtol (the others scale with rtol)")

@@ -22,7 +22,7 @@ void add_problem_flags(CLI::App* cmd, ProblemFlags& f, bool random_scenarios) {
                   "NAME=VALUE: a case setting (f_s, load_scale, inertia_scale, H@2, …) or a spec "
                   "parameter (F_nadir, zbar, …); repeatable")
       ->take_all();
-  cmd->add_option("--dt", o.dt, "Euler step Δt in s (default: the case's recommended step)")
+  cmd->add_option("--dt", o.dt, "Time step Δt in s (default: the case's recommended step)")
       ->check(positive_number());
   cmd->add_option("--horizon", o.horizon, "Simulated horizon in s (default: the spec's horizon)")
       ->check(positive_number());
@@ -36,12 +36,15 @@ void add_problem_flags(CLI::App* cmd, ProblemFlags& f, bool random_scenarios) {
   cmd->add_option("--eps", o.eps, "Robustness margin ε: feasible means ρ ≥ ε")->capture_default_str();
   cmd->add_flag("--allow-unstable", o.allow_unstable, "Simulate although forward Euler is unstable at Δt");
   cmd->add_option("--integrator", f.integrator,
-                  "euler (the paper's model) or cvode (continuous reference); default: the "
-                  "case's recommended integrator (euler for smib and ieee9)")
-      ->check(CLI::IsMember({"euler", "cvode"}));
+                  "euler (the paper's model), exp-euler (exponential Euler: exact linear part, "
+                  "stable at any step), cvode (continuous reference) or auto (euler where it is "
+                  "stable above 1 ms and accurate, else exp-euler where accurate, else cvode); "
+                  "default: the case's recommended integrator (euler for smib and ieee9, exp-euler "
+                  "for ieee39, auto for imports)")
+      ->check(CLI::IsMember(engine::integrator_names()));
   cmd->add_option("--rtol", o.rtol, "CVODE relative tolerance")->capture_default_str()->check(positive_number());
   cmd->add_option("--atol", o.atol, "CVODE absolute tolerance")->capture_default_str()->check(positive_number());
-  cmd->add_option("--batch", o.batch_size, "Euler scenarios per block (lanes)")
+  cmd->add_option("--batch", o.batch_size, "Scenarios per block (lanes) of euler and exp-euler")
       ->capture_default_str()
       ->check(int_range(1, 1 << 20));
   cmd->add_option("--threads", f.threads, "Worker threads (default: all cores)")->check(int_range(1, 4096));

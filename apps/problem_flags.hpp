@@ -17,7 +17,7 @@ namespace nadir::app {
 struct ProblemFlags {
   engine::ProblemOptions options;
   std::vector<std::string> sets;      ///< NAME=VALUE
-  std::string integrator;  // empty: the case's recommended integrator
+  std::string integrator;  // empty: the case's recommended integrator ("auto" for imports)
   std::string buses;                  ///< "1,3,7,9"
   std::string seed = "1";             ///< parsed strictly into options.seed (0 … 2^64 − 1)
   double zbar = 0.0;                  ///< 0 = the spec's default

@@ -5,4 +5,6 @@ foreach(src ${_benches})
   add_executable(${_name} ${src})
   target_link_libraries(${_name} PRIVATE nadir::engine nadir::sim nadir::stl benchmark::benchmark
                         nlohmann_json::nlohmann_json TBB::tbb)
+  # The repository's test data (MATPOWER cases), for the benches of physical cases.
+  target_compile_definitions(${_name} PRIVATE NADIR_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
 endforeach()

@@ -8,10 +8,6 @@
 
 namespace nadir::engine {
 
-std::string auto_integrator_name(const sim::EulerStability& st) {
-  return st.stable && std::isfinite(st.decay_fraction) && st.decay_fraction >= 0.5 ? "euler" : "cvode";
-}
-
 sim::Case load_case(const CaseOptions& options) {
   sim::Case c = sim::load_case(options.case_name, options.sidecar);
   for (const auto& s : options.settings) sim::apply_setting(c, s);
@@ -35,8 +31,20 @@ CaseSummary summarise_case(sim::Case kase, const CaseOptions& options) {
   }
   out.dt = options.dt > 0.0 ? options.dt : kase.recommended_dt;
   out.stability = sim::euler_stability(out.build.model, out.dt);
-  out.recommended_integrator = kase.recommended_integrator == "auto" ? auto_integrator_name(out.stability)
-                                                                     : kase.recommended_integrator;
+  try {
+    out.advice = sim::step_advice(out.build.model, advice_options(out.dt));
+  } catch (const sim::InputError& e) {
+    out.advice_error = e.what();  // the summary says so; the case itself is fine
+  }
+  out.recommended_integrator = kase.recommended_integrator;
+  out.recommended_dt = out.dt;
+  if (kase.recommended_integrator == "auto") {
+    const IntegratorChoice ch =
+        choose_integrator(out.build.model, out.stability, out.advice ? &*out.advice : nullptr);
+    out.recommended_integrator = to_string(ch.integrator);
+    out.integrator_reason = ch.reason;
+    out.recommended_dt = ch.suggested_dt;
+  }
   out.kase = std::move(kase);
   return out;
 }

@@ -284,11 +284,7 @@ CertificateSummary certify(const Problem& pb, const CertificateOptions& opt) {
   std::vector<double> zgain(static_cast<std::size_t>(L));            // max_k γ_u of z_ℓ over [0, Kc]
   std::vector<double> zv(static_cast<std::size_t>(L) * static_cast<std::size_t>(L));  // Γ_{zℓ,ℓ'}(Kc)
   {
-    sim::ImpulseOptions io;
-    io.dt = pb.dt;
-    io.hold_steps = pb.hold_steps;
-    io.channels = pb.active_channels();
-    io.max_checkpoints = 1;
+    const sim::ImpulseOptions io = detail::impulse_options(pb, 1);
     tbb::parallel_for(0, L, [&](int l) {
       const sim::OutputFunctional f = detail::make_functional(md, pb.dt, -1, 0.0, 0.0, l, 1.0, false);
       const sim::ImpulseBounds b = sim::l1_bounds(md, io, f, 0, Kc);

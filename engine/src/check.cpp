@@ -4,6 +4,7 @@
 #include <cmath>
 #include <mutex>
 #include <numbers>
+#include <stdexcept>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -14,13 +15,35 @@
 namespace nadir::engine {
 
 const char* to_string(Integrator integrator) {
-  return integrator == Integrator::kEuler ? "euler" : "cvode";
+  switch (integrator) {
+    case Integrator::kEuler: return "euler";
+    case Integrator::kCvode: return "cvode";
+    case Integrator::kExpEuler: return "exp-euler";
+    case Integrator::kAuto: return "auto";
+  }
+  return "?";
 }
+
+std::vector<std::string> integrator_names() { return {"euler", "cvode", "exp-euler", "auto"}; }
 
 Integrator integrator_from_string(std::string_view text) {
   if (text == "euler") return Integrator::kEuler;
   if (text == "cvode") return Integrator::kCvode;
-  throw InputError("unknown integrator '" + std::string(text) + "': expected euler or cvode");
+  if (text == "exp-euler") return Integrator::kExpEuler;
+  if (text == "auto") return Integrator::kAuto;
+  throw InputError("unknown integrator '" + std::string(text) + "': expected euler, cvode, exp-euler or auto");
+}
+
+std::unique_ptr<sim::LaneSimulator> make_lane_simulator(const sim::LureModel& model, Integrator integrator,
+                                                        const sim::EulerOptions& options) {
+  switch (integrator) {
+    case Integrator::kEuler: return std::make_unique<sim::EulerSimulator>(model, options);
+    case Integrator::kExpEuler: return std::make_unique<sim::ExpEulerSimulator>(model, options);
+    case Integrator::kCvode:
+    case Integrator::kAuto: break;
+  }
+  throw std::logic_error(std::string("make_lane_simulator: ") + to_string(integrator) +
+                         " is not a fixed-step lane simulator");
 }
 
 void CheckOptions::validate() const {
@@ -29,6 +52,8 @@ void CheckOptions::validate() const {
                      ": the robustness margin must be finite (e.g. --eps 0)");
   if (hold_steps < 1)
     throw InputError("check option hold_steps = " + std::to_string(hold_steps) + ": must be ≥ 1");
+  if (integrator == Integrator::kAuto)
+    throw InputError("check option integrator = auto: resolve it per case first (make_problem does)");
   euler.validate();
   cvode.validate();
 }
@@ -325,10 +350,11 @@ Checker::Checker(const sim::LureModel& model, const stl::Program& program,
   if (source.steps() < options_.euler.steps)
     throw InputError("scenarios have " + std::to_string(source.steps()) +
                      " steps but the horizon needs " + std::to_string(options_.euler.steps));
-  // The Euler simulator refuses an unstable Δt unless allowed. CVODE runs never build it: the
-  // continuous-time reference has no step-size stability limit (that is what it is for).
-  if (options_.integrator == Integrator::kEuler) {
-    euler_ = std::make_unique<sim::EulerSimulator>(model, options_.euler);
+  // The Euler simulator refuses an unstable Δt unless allowed; exp-euler computes Φ and Γ here,
+  // once for every check. CVODE runs never build one: the continuous-time reference has no
+  // step-size stability limit (that is what it is for).
+  if (is_fixed_step(options_.integrator)) {
+    lanes_ = make_lane_simulator(model, options_.integrator, options_.euler);
     monitors_ = std::make_unique<MonitorPool>(program, model.m,
                                               sim::padded_lanes(options_.euler.batch_size));
   }
@@ -342,8 +368,8 @@ CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
   if (jobs.empty()) return counters;
   if (results.size() < jobs.size())
     throw std::invalid_argument("Checker::check: results shorter than jobs");
-  if (options_.integrator == Integrator::kEuler) {
-    const sim::EulerCounters c = euler_->run(source_, jobs, [&] {
+  if (lanes_) {
+    const sim::EulerCounters c = lanes_->run(source_, jobs, [&] {
       return std::make_unique<MonitorObserver>(*monitors_, options_.eps, options_.early_stop, options_.stop,
                                                results);
     });
@@ -386,13 +412,13 @@ TrajectoryResult run_to_end(const Checker& checker, const sim::LaneJob& job, boo
     if (out.verdict.status == "ok") out.subformula_rho = wk.lane->monitor().subformula_values(0);
     return out;
   }
-  sim::EulerOptions eo = checker.options().euler;
-  eo.batch_size = 1;
-  sim::EulerSimulator sim1(md, eo);
-  auto ws = sim1.make_workspace();
+  // The checker's own simulator, one lane in a block: lanes are bit-identical whatever the block
+  // (lanes.hpp), and exp-euler's Φ and Γ are not computed again.
+  const sim::LaneSimulator* sim1 = checker.lane_simulator();
+  auto ws = sim1->make_workspace();
   RecordingObserver obs(checker.program(), md.m, md.channels(), checker.options().eps, traj,
                         out.verdict);
-  sim1.run_block(*ws, checker.source(), 0, std::span<const sim::LaneJob>(&job, 1), obs);
+  sim1->run_block(*ws, checker.source(), 0, std::span<const sim::LaneJob>(&job, 1), obs);
   out.subformula_rho = obs.subformulas;
   return out;
 }
@@ -419,12 +445,10 @@ Metrics simulate_metrics(const Checker& checker, const sim::LaneJob& job) {
     (void)run_cvode(wk, checker, job, false, nullptr);
     return acc.metrics();
   }
-  sim::EulerOptions eo = checker.options().euler;
-  eo.batch_size = 1;
-  sim::EulerSimulator sim1(md, eo);
-  auto ws = sim1.make_workspace();
+  const sim::LaneSimulator* sim1 = checker.lane_simulator();  // as run_to_end
+  auto ws = sim1->make_workspace();
   MetricsObserver obs(acc, md.m);
-  sim1.run_block(*ws, checker.source(), 0, std::span<const sim::LaneJob>(&job, 1), obs);
+  sim1->run_block(*ws, checker.source(), 0, std::span<const sim::LaneJob>(&job, 1), obs);
   return acc.metrics();
 }
 

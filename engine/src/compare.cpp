@@ -76,6 +76,13 @@ void CompareOptions::validate() const {
   if (mu < 0.0 || !std::isfinite(mu)) fail("mu", num(mu), "must be ≥ 0 p.u. (0 = the CVODE μ*_Q)");
   if (!(within > 0.0 && within < 1.0)) fail("within", num(within), "must lie in (0, 1), e.g. 0.01 for 1 %");
   detail::validate_grid("CompareOptions", mu_max, tol);
+  if (integrators.empty()) fail("integrators", "(empty)", "study at least one of euler, exp-euler");
+  for (std::size_t i = 0; i < integrators.size(); ++i) {
+    if (!is_fixed_step(integrators[i]))
+      fail("integrators", to_string(integrators[i]), "CVODE is always the reference; list euler and/or exp-euler");
+    for (std::size_t j = 0; j < i; ++j)
+      if (integrators[j] == integrators[i]) fail("integrators", to_string(integrators[i]), "appears twice");
+  }
 }
 
 std::optional<double> fit_order(std::span<const double> dts, std::span<const double> errs) {
@@ -151,6 +158,8 @@ struct Study {
   std::shared_ptr<const sim::ScenarioSource> held;  ///< kFixed: one value per hold interval
   const std::atomic<bool>* stop = nullptr;
   const CompareProgress& progress;
+  bool study_euler = true;  ///< Integrator::kEuler is among opt.integrators
+  bool study_exp = true;    ///< Integrator::kExpEuler is among opt.integrators
 
   bool stopped() const { return stop && stop->load(); }
   void say(const std::string& s) const {
@@ -235,6 +244,11 @@ Study plan_study(const ProblemOptions& base_in, const CompareOptions& opt, const
     st.base.horizon = probe.horizon;
   }
   if (st.fixed) st.held = held_scenarios(st, out);
+  auto studied = [&](Integrator i) {
+    return std::find(opt.integrators.begin(), opt.integrators.end(), i) != opt.integrators.end();
+  };
+  st.study_euler = studied(Integrator::kEuler);
+  st.study_exp = studied(Integrator::kExpEuler);
   return st;
 }
 
@@ -248,6 +262,25 @@ std::pair<const ThresholdRun*, const ThresholdRun*> last_two_euler(const std::ve
       last = &row.euler;
     }
   return {last, prev};
+}
+
+// The same for the exp-euler runs.
+std::pair<const ThresholdRun*, const ThresholdRun*> last_two_exp(const std::vector<CompareRow>& rows) {
+  const ThresholdRun* last = nullptr;
+  const ThresholdRun* prev = nullptr;
+  for (const auto& row : rows)
+    if (row.exp_euler && row.exp_euler->run.has_mu_star()) {
+      prev = last;
+      last = &row.exp_euler->run;
+    }
+  return {last, prev};
+}
+
+// The run at this row to guess from: exp-euler (first order in the nonlinearity only) before
+// Euler; null when neither has a μ*_Q.
+const ThresholdRun* best_fixed_step(const CompareRow& row) {
+  if (row.exp_euler && row.exp_euler->run.has_mu_star()) return &row.exp_euler->run;
+  return row.euler.has_mu_star() ? &row.euler : nullptr;
 }
 
 // First-order errors: the next run moves by about the last change between usable Euler rows.
@@ -280,7 +313,9 @@ void euler_rows(const Study& st, CompareSummary& out) {
     row.stability = b.pb->stability;
     row.euler.dt = dt;
     row.scenario_digest = scenario_digest(*b.pb, st.fixed ? out.hold : st.dts.front());
-    if (!row.stability.stable) {
+    if (!st.study_euler) {
+      row.euler.status = RunStatus::kSkipped;
+    } else if (!row.stability.stable) {
       row.euler.status = RunStatus::kUnstable;
     } else if (st.stopped()) {
       row.euler.status = RunStatus::kInterrupted;
@@ -303,20 +338,64 @@ void euler_rows(const Study& st, CompareSummary& out) {
   }
 }
 
+// Phase 2b: exponential Euler at every Δt, largest first: stable at every step, so every row runs.
+// Each run is warm-started from the previous exp-euler run, the first from Euler at the same Δt.
+void exp_euler_rows(const Study& st, CompareSummary& out) {
+  if (!st.study_exp) return;
+  const double hold = st.fixed ? out.hold : 0.0;
+  for (auto& row : out.rows) {
+    row.exp_euler.emplace();
+    ThresholdRun& run = row.exp_euler->run;
+    run.dt = row.dt;
+    if (st.stopped()) {
+      run.status = RunStatus::kInterrupted;
+      continue;
+    }
+    const auto t0 = Clock::now();
+    Built b = build(st.base, row.dt, hold, Integrator::kExpEuler, 0, 0, st.held, false, st.stop);
+    try {
+      b.checker = b.pb->make_checker();
+    } catch (const sim::InputError& e) {
+      // Too many states for the dense scheme: the study goes on without it.
+      out.warnings.push_back(std::string("exp-euler skipped: ") + e.what());
+      for (auto& r : out.rows) r.exp_euler.reset();
+      return;
+    }
+    st.say("exp-euler dt " + num(row.dt));
+    const auto [last_exp, prev_exp] = last_two_exp(out.rows);
+    std::vector<double> guess;
+    double spread = 2e-3;
+    const ThresholdRun* from = last_exp ? last_exp : (row.euler.has_mu_star() ? &row.euler : nullptr);
+    if (from) {
+      if (st.fixed) guess = from->mu_i;
+      else guess.assign(static_cast<std::size_t>(out.Q), from->median);
+    }
+    if (!last_exp && from) spread = 0.05;  // from Euler: off by Euler's error
+    if (last_exp && prev_exp && last_exp->mu_star > 0.0)
+      spread = std::max(1e-4, std::fabs(last_exp->mu_star - prev_exp->mu_star) / last_exp->mu_star);
+    if (!st.fixed) spread = 0.05;
+    run = thresholds(b, st.opt, from ? &guess : nullptr, spread, st.stop);
+    row.wall_seconds += seconds_since(t0);
+  }
+}
+
 // Phase 3: the CVODE reference, every rtol loosest first, sampled at the reference Δt (kFixed:
 // the finest; kFollowsDt: the largest).
 void cvode_reference(const Study& st, CompareSummary& out) {
   out.reference_dt = st.fixed ? st.dts.back() : st.dts.front();
   const ThresholdRun* guess_run = nullptr;
   for (const auto& row : out.rows)
-    if (row.euler.has_mu_star() && row.dt == out.reference_dt) guess_run = &row.euler;
+    if (row.dt == out.reference_dt && best_fixed_step(row)) guess_run = best_fixed_step(row);
   if (!guess_run && st.fixed)
-    for (const auto& row : out.rows)
-      if (row.euler.has_mu_star()) guess_run = &row.euler;  // the finest usable Δt (rows run largest first)
+    for (const auto& row : out.rows)  // the finest usable Δt (rows run largest first)
+      if (best_fixed_step(row)) guess_run = best_fixed_step(row);
   std::vector<double> guess;
   if (guess_run) guess = guess_run->mu_i;
-  // From Euler: its error at the finest Δt ≈ the change from the previous row (first order).
+  // From the guess's scheme: its error at the finest Δt ≈ the change from the previous row (first
+  // order).
   double spread = euler_spread(out.rows, 1e-2);
+  if (const auto [last, prev] = last_two_exp(out.rows); last && prev && last->mu_star > 0.0)
+    spread = std::max(1e-4, std::fabs(last->mu_star - prev->mu_star) / last->mu_star);
   for (double rtol : st.rtols) {
     ReferencePoint p;
     if (st.stopped()) {
@@ -369,9 +448,9 @@ void cvode_each_dt(const Study& st, CompareSummary& out) {
     std::vector<double> guess;
     // Euler at the same Δt is off by its integration error, about the row's error to the reference.
     double spread = 1e-2;
-    if (row.euler.has_mu_star()) {
-      guess = row.euler.mu_i;
-      if (ref.has_mu_star()) spread = std::max(1e-4, std::fabs(row.euler.mu_star - ref.mu_star) / ref.mu_star);
+    if (const ThresholdRun* same = best_fixed_step(row)) {
+      guess = same->mu_i;
+      if (ref.has_mu_star()) spread = std::max(1e-4, std::fabs(same->mu_star - ref.mu_star) / ref.mu_star);
     } else if (st.fixed && ref.has_mu_star()) {
       guess = ref.mu_i;  // unstable Euler: the reference on the same scenarios
     } else if (!st.fixed && last_cvode) {
@@ -388,13 +467,24 @@ void cvode_each_dt(const Study& st, CompareSummary& out) {
 void relative_errors(const Study& st, CompareSummary& out) {
   const ThresholdRun& ref = out.reference.back().run;
   for (auto& row : out.rows) {
-    if (!row.euler.has_mu_star()) continue;
     const ThresholdRun* against = st.fixed ? &ref : (row.cvode ? &*row.cvode : nullptr);
-    if (against && against->has_mu_star()) {
-      row.rel_err_mu_star = rel(row.euler.mu_star, against->mu_star);
-      row.rel_err_median = rel(row.euler.median, against->median);
+    if (row.euler.has_mu_star()) {
+      if (against && against->has_mu_star()) {
+        row.rel_err_mu_star = rel(row.euler.mu_star, against->mu_star);
+        row.rel_err_median = rel(row.euler.median, against->median);
+      }
+      if (st.fixed && row.cvode && row.cvode->has_mu_star())
+        row.rel_err_mu_star_same_dt = rel(row.euler.mu_star, row.cvode->mu_star);
     }
-    if (st.fixed && row.cvode && row.cvode->has_mu_star()) row.rel_err_mu_star_same_dt = rel(row.euler.mu_star, row.cvode->mu_star);
+    if (row.exp_euler && row.exp_euler->run.has_mu_star()) {
+      SchemeRow& x = *row.exp_euler;
+      if (against && against->has_mu_star()) {
+        x.rel_err_mu_star = rel(x.run.mu_star, against->mu_star);
+        x.rel_err_median = rel(x.run.median, against->median);
+      }
+      if (st.fixed && row.cvode && row.cvode->has_mu_star())
+        x.rel_err_mu_star_same_dt = rel(x.run.mu_star, row.cvode->mu_star);
+    }
   }
   if (!st.fixed && !out.rows.empty() && out.rows.front().cvode && out.rows.front().cvode->has_mu_star()) {
     for (auto& row : out.rows)
@@ -413,38 +503,69 @@ void trajectory_study(const Study& st, CompareSummary& out) {
     for (const auto& row : out.rows) {
       if (row.euler.has_mu_star() && row.euler.critical >= 0) crit.insert(row.euler.critical);
       if (row.cvode && row.cvode->has_mu_star() && row.cvode->critical >= 0) crit.insert(row.cvode->critical);
+      if (row.exp_euler && row.exp_euler->run.has_mu_star() && row.exp_euler->run.critical >= 0)
+        crit.insert(row.exp_euler->run.critical);
     }
     out.trajectory_scenarios.assign(crit.begin(), crit.end());
     out.trajectory_mu = st.opt.mu > 0.0 ? st.opt.mu : (ref.has_mu_star() ? ref.mu_star : 0.0);
   }
   if (out.trajectory_mu > 0.0 && !out.trajectory_scenarios.empty()) {
     for (auto& row : out.rows) {
-      if (!row.stability.stable || st.stopped()) continue;
+      const bool euler_here = st.study_euler && row.stability.stable;
+      const bool exp_here = row.exp_euler.has_value();
+      if ((!euler_here && !exp_here) || st.stopped()) continue;
       st.say("trajectories dt " + num(row.dt));
       const auto t0 = Clock::now();
       const double hold = st.fixed ? out.hold : 0.0;
-      const Built e = build(st.base, row.dt, hold, Integrator::kEuler, 0, 0, st.held, true, st.stop);
+      std::vector<Built> schemes;
+      if (euler_here) schemes.push_back(build(st.base, row.dt, hold, Integrator::kEuler, 0, 0, st.held, true, st.stop));
+      if (exp_here) schemes.push_back(build(st.base, row.dt, hold, Integrator::kExpEuler, 0, 0, st.held, true, st.stop));
       const Built c = build(st.base, row.dt, hold, Integrator::kCvode, st.rtol_ref, st.atol_for(st.rtol_ref),
                             st.held, true, st.stop);
-      const TrajectoryErrors te = trajectory_errors(*e.checker, *c.checker, out.trajectory_scenarios, out.trajectory_mu);
+      std::vector<const Checker*> checkers;
+      for (const Built& b : schemes) checkers.push_back(b.checker.get());
+      const std::vector<TrajectoryErrors> te =
+          trajectory_errors(checkers, *c.checker, out.trajectory_scenarios, out.trajectory_mu);
       if (st.stopped()) break;  // trajectories cut short by the stop flag: no error figures
-      row.err_f = te.f;
-      row.err_rocof = te.rocof;
-      row.err_zmax = te.zmax;
+      std::size_t i = 0;
+      if (euler_here) {
+        row.err_f = te[i].f;
+        row.err_rocof = te[i].rocof;
+        row.err_zmax = te[i].zmax;
+        ++i;
+      }
+      if (exp_here) {
+        row.exp_euler->err_f = te[i].f;
+        row.exp_euler->err_rocof = te[i].rocof;
+        row.exp_euler->err_zmax = te[i].zmax;
+      }
       row.wall_seconds += seconds_since(t0);
     }
   }
-  std::vector<double> d, e;
-  const CompareRow* prev = nullptr;
-  for (auto& row : out.rows) {
-    if (!row.err_f) continue;
-    d.push_back(row.dt);
-    e.push_back(*row.err_f);
-    if (prev && *prev->err_f > 0.0 && *row.err_f > 0.0 && std::isfinite(*row.err_f) && std::isfinite(*prev->err_f))
-      row.local_order = std::log(*row.err_f / *prev->err_f) / std::log(row.dt / prev->dt);
-    prev = &row;
-  }
-  out.fitted_order = fit_order(d, e);
+  // Local and fitted orders of one scheme's trajectory error (err_f of each row, where measured).
+  auto orders = [&](auto err_of, auto order_of) {
+    std::vector<double> d, e;
+    CompareRow* prev = nullptr;
+    for (auto& row : out.rows) {
+      const std::optional<double>* err = err_of(row);
+      if (!err || !*err) continue;
+      d.push_back(row.dt);
+      e.push_back(**err);
+      if (prev) {
+        const double ep = **err_of(*prev);
+        if (ep > 0.0 && **err > 0.0 && std::isfinite(**err) && std::isfinite(ep))
+          *order_of(row) = std::log(**err / ep) / std::log(row.dt / prev->dt);
+      }
+      prev = &row;
+    }
+    return fit_order(d, e);
+  };
+  out.fitted_order = orders([](CompareRow& r) { return &r.err_f; },
+                            [](CompareRow& r) { return &r.local_order; });
+  if (st.study_exp)
+    out.exp_euler_fitted_order =
+        orders([](CompareRow& r) { return r.exp_euler ? &r.exp_euler->err_f : nullptr; },
+               [](CompareRow& r) { return &r.exp_euler->local_order; });
 }
 
 // Phase 7: the largest Δt from which on every finer usable row is within the tolerance.
@@ -461,6 +582,18 @@ std::optional<double> largest_dt_within(const std::vector<CompareRow>& rows, dou
   return best;
 }
 
+// The same for exp-euler (never unstable: a row without a μ*_Q ends the run of good rows).
+std::optional<double> exp_euler_largest_dt_within(const std::vector<CompareRow>& rows, double within) {
+  std::optional<double> best;
+  for (auto it = rows.rbegin(); it != rows.rend(); ++it) {
+    if (!it->exp_euler || !it->exp_euler->run.has_mu_star()) continue;
+    const auto& e = it->exp_euler->rel_err_mu_star;
+    if (!e || std::fabs(*e) > within) break;
+    best = it->dt;
+  }
+  return best;
+}
+
 // Phase 8: the study's status and warnings.
 void status_and_warnings(const Study& st, CompareSummary& out) {
   bool interrupted = false, infeasible = false;
@@ -471,6 +604,7 @@ void status_and_warnings(const Study& st, CompareSummary& out) {
   for (const auto& row : out.rows) {
     look(row.euler);
     if (row.cvode) look(*row.cvode);
+    if (row.exp_euler) look(row.exp_euler->run);
   }
   for (const auto& p : out.reference) look(p.run);
   out.status = interrupted || st.stopped() ? CompareStatus::kInterrupted
@@ -482,9 +616,12 @@ void status_and_warnings(const Study& st, CompareSummary& out) {
                              num(100.0 * *last.rel_change_mu_star) +
                              " % between the two tightest rtol; add a tighter rtol to --rtol-list");
   }
-  if (std::none_of(out.rows.begin(), out.rows.end(), [](const CompareRow& r) { return r.stability.stable; }))
+  if (st.study_euler &&
+      std::none_of(out.rows.begin(), out.rows.end(), [](const CompareRow& r) { return r.stability.stable; }))
     out.warnings.push_back("forward Euler is unstable at every Δt of the list (largest stable Δt " +
-                           num(out.rows.front().stability.max_stable_dt) + " s): only CVODE answered");
+                           num(out.rows.front().stability.max_stable_dt) + " s): only CVODE" +
+                           (st.study_exp && out.rows.front().exp_euler ? std::string(" and exp-euler") : std::string()) +
+                           " answered");
   if (st.fixed && !out.rows.empty()) {
     for (const auto& row : out.rows)
       if (row.scenario_digest != out.rows.front().scenario_digest)
@@ -504,11 +641,13 @@ CompareSummary compare(const ProblemOptions& base, const CompareOptions& opt, co
   out.grid_step = make_grid(opt.mu_max, opt.tol).h;
   const Study st = plan_study(base, opt, stop, progress, out);
   euler_rows(st, out);
+  exp_euler_rows(st, out);
   cvode_reference(st, out);
   cvode_each_dt(st, out);
   relative_errors(st, out);
   trajectory_study(st, out);
   out.largest_dt_within = largest_dt_within(out.rows, opt.within);
+  out.exp_euler_largest_dt_within = exp_euler_largest_dt_within(out.rows, opt.within);
   status_and_warnings(st, out);
   out.wall_seconds = seconds_since(t_start);
   return out;

@@ -271,20 +271,27 @@ double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) 
   return e;
 }
 
-TrajectoryErrors trajectory_errors(const Checker& euler, const Checker& cvode, std::span<const long> scenarios,
-                                   double mu) {
-  TrajectoryErrors e;
+std::vector<TrajectoryErrors> trajectory_errors(std::span<const Checker* const> schemes, const Checker& cvode,
+                                                std::span<const long> scenarios, double mu) {
+  std::vector<TrajectoryErrors> errs(schemes.size());
   for (long s : scenarios) {
-    TrajectoryResult te, tc;
-    // Euler and CVODE of one scenario side by side (two threads); scenarios one after the other,
-    // so at most two full trajectories are held at once.
-    tbb::parallel_invoke([&] { te = simulate_trajectory(euler, {s, mu}); },
-                         [&] { tc = simulate_trajectory(cvode, {s, mu}); });
-    e.f = std::max(e.f, max_abs_diff(te.trajectory.f, tc.trajectory.f));
-    e.rocof = std::max(e.rocof, max_abs_diff(te.trajectory.rocof, tc.trajectory.rocof));
-    e.zmax = std::max(e.zmax, max_abs_diff(te.trajectory.zmax, tc.trajectory.zmax));
+    std::vector<TrajectoryResult> te(schemes.size());
+    TrajectoryResult tc;
+    // CVODE beside the fixed-step schemes (two threads); scenarios one after the other, so at
+    // most 1 + schemes full trajectories are held at once.
+    tbb::parallel_invoke(
+        [&] {
+          for (std::size_t i = 0; i < schemes.size(); ++i) te[i] = simulate_trajectory(*schemes[i], {s, mu});
+        },
+        [&] { tc = simulate_trajectory(cvode, {s, mu}); });
+    for (std::size_t i = 0; i < schemes.size(); ++i) {
+      TrajectoryErrors& e = errs[i];
+      e.f = std::max(e.f, max_abs_diff(te[i].trajectory.f, tc.trajectory.f));
+      e.rocof = std::max(e.rocof, max_abs_diff(te[i].trajectory.rocof, tc.trajectory.rocof));
+      e.zmax = std::max(e.zmax, max_abs_diff(te[i].trajectory.zmax, tc.trajectory.zmax));
+    }
   }
-  return e;
+  return errs;
 }
 
 }  // namespace nadir::engine::detail

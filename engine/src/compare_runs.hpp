@@ -54,8 +54,9 @@ struct TrajectoryErrors {
   double f = 0.0, rocof = 0.0, zmax = 0.0;
 };
 
-/// max over samples and the given scenarios of |Euler − CVODE| at μ, for f, RoCoF and zmax.
-TrajectoryErrors trajectory_errors(const Checker& euler, const Checker& cvode, std::span<const long> scenarios,
-                                   double mu);
+/// Per fixed-step scheme: max over samples and the given scenarios of |scheme − CVODE| at μ, for
+/// f, RoCoF and zmax.
+std::vector<TrajectoryErrors> trajectory_errors(std::span<const Checker* const> schemes, const Checker& cvode,
+                                                std::span<const long> scenarios, double mu);
 
 }  // namespace nadir::engine::detail

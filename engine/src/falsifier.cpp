@@ -69,9 +69,17 @@ class Falsifier {
     codec_.subs = std::max(1, md_.lines);
     co_ = pb.check;
     co_.euler.linear_only = o.linear_only;
-    Abar_ = Eigen::MatrixXd::Identity(md_.nx, md_.nx) + pb.dt * md_.A;
-    Bu_ = pb.dt * md_.B_u;
-    Bv_ = pb.dt * md_.B_v;
+    // The discrete model the Checker simulates: forward Euler, or exp-euler's Φ, Γ_u, Γ_v.
+    io_ = detail::impulse_options(pb, 2048);
+    if (io_.exponential) {
+      Abar_ = io_.exponential->Phi;
+      Bu_ = io_.exponential->Gamma_u;
+      Bv_ = io_.exponential->Gamma_v;
+    } else {
+      Abar_ = Eigen::MatrixXd::Identity(md_.nx, md_.nx) + pb.dt * md_.A;
+      Bu_ = pb.dt * md_.B_u;
+      Bv_ = pb.dt * md_.B_v;
+    }
     chans_ = pb.active_channels();
   }
 
@@ -331,6 +339,7 @@ class Falsifier {
   long N_;
   int nc_;
   CheckOptions co_;
+  sim::ImpulseOptions io_;  // the problem's discrete model (default checkpoints)
   Eigen::MatrixXd Abar_, Bu_, Bv_;
   std::vector<int> chans_;
   std::mt19937_64 rng_;
@@ -362,10 +371,7 @@ FalsifierSummary Falsifier::run() {
     // ---- phase 1: sign patterns of the linear worst cases of the tightest predicates ----
     detail::TermSet ts = detail::build_terms(pb_, dag_, 16);
     const auto cands = detail::linear_candidates(pb_, dag_, ts);
-    sim::ImpulseOptions io;
-    io.dt = pb_.dt;
-    io.hold_steps = pb_.hold_steps;
-    io.channels = chans_;
+    const sim::ImpulseOptions& io = io_;
     int used = 0;
     for (const auto& cd : cands) {
       if (used >= opt_.starts || left() - 8 < reserve) break;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <set>
@@ -11,9 +12,11 @@
 
 #include "nadir/engine/case_summary.hpp"
 #include "nadir/engine/error.hpp"
+#include "nadir/engine/integrator_choice.hpp"
 #include "nadir/sim/case_io.hpp"
 #include "nadir/sim/profile_file.hpp"
 #include "nadir/sim/stability.hpp"
+#include "nadir/sim/step_advice.hpp"
 
 namespace nadir::engine {
 
@@ -140,16 +143,9 @@ std::string default_spec_name(const ProblemOptions& options) {
 
 Integrator recommended_integrator(const ProblemOptions& options) {
   sim::Case kase = sim::load_case(options.case_name, options.sidecar);
-  if (kase.recommended_integrator == "auto") {
-    // Decided on the model the problem will have: the case settings applied (the spec's
-    // parameters are not case settings), at the problem's step.
-    const stl::Spec probe = stl::load_spec(options.spec.empty() ? default_spec_name(options) : options.spec);
-    for (const auto& [name, value] : options.settings)
-      if (!probe.find_param(name)) sim::apply_setting(kase, name, value);
-    const sim::ModelBuild b = sim::build_model(kase);
-    const double dt = options.dt > 0.0 ? options.dt : kase.recommended_dt;
-    return integrator_from_string(auto_integrator_name(sim::euler_stability(b.model, dt)));
-  }
+  // "auto" (an import that names none) is resolved by make_problem, on the model the problem will
+  // have (the settings applied) at its step: choose_integrator, the rule of --integrator auto.
+  if (kase.recommended_integrator == "auto") return Integrator::kAuto;
   try {
     return integrator_from_string(kase.recommended_integrator);
   } catch (const InputError& e) {
@@ -209,19 +205,21 @@ Problem make_problem(const ProblemOptions& options) {
 
   pb.dt = options.dt > 0.0 ? options.dt : pb.kase.recommended_dt;
   pb.stability = sim::euler_stability(md, pb.dt);
-  if (pb.kase.recommended_integrator == "auto") {
+  if (options.integrator == Integrator::kAuto) {
+    // The one rule (integrator_choice.hpp, docs/model.md "Which integrator"), stated in every
+    // report: a request of --integrator auto, or a case that names no integrator.
+    const IntegratorChoice ch = choose_integrator(md, pb.stability);
+    pb.options.integrator = ch.integrator;
+    pb.integrator_reason = ch.reason;
     std::ostringstream s;
     s.precision(3);
-    s << "this case states no recommended integrator: at dt = " << pb.dt << " s nadir recommends "
-      << auto_integrator_name(pb.stability) << ", since forward Euler there is ";
-    if (!pb.stability.stable) s << "unstable (largest stable step " << pb.stability.max_stable_dt << " s)";
-    else if (!(pb.stability.decay_fraction >= 0.5)) s << "stable but keeps only " << 100.0 * pb.stability.decay_fraction
-                                                  << " % of its slowest mode's decay per step";
-    else s << "stable and keeps " << 100.0 * pb.stability.decay_fraction << " % of its slowest mode's decay per step";
+    s << "integrator auto: " << to_string(ch.integrator) << " at dt = " << pb.dt << " s, since " << ch.reason;
+    if (ch.integrator == Integrator::kCvode && ch.suggested_dt > 0.0)
+      s << " (exp-euler would be accurate at --dt " << ch.suggested_dt << ")";
     s << " (--integrator chooses another)";
     pb.notes.push_back(s.str());
   }
-  if (options.integrator == Integrator::kEuler && pb.stability.stable &&
+  if (pb.options.integrator == Integrator::kEuler && pb.stability.stable &&
       pb.stability.decay_fraction < 0.5)
     pb.warnings.push_back(euler_decay_warning(pb.stability));
   if (options.dt > 0.0 && options.dt != pb.kase.recommended_dt && options.hold == 0.0 &&
@@ -309,7 +307,7 @@ Problem make_problem(const ProblemOptions& options) {
   if (options.scenario_kind == ScenarioKind::kProfile && options.profile == "scenario2")
     pb.Q = std::min(pb.Q, options.scenarios);
 
-  pb.check.integrator = options.integrator;
+  pb.check.integrator = pb.options.integrator;
   pb.check.eps = options.eps;
   pb.check.euler.dt = pb.dt;
   pb.check.euler.steps = pb.steps;

@@ -146,7 +146,8 @@ PointResult screen_point(const ProblemOptions& base, const PointSet& points, lon
     std::ostringstream msg;
     msg << "forward Euler with dt = " << pb->dt << " s is unstable here (spectral radius "
         << pb->stability.spectral_radius << " >= 1; largest stable step " << pb->stability.max_stable_dt
-        << " s): use a smaller --dt, --integrator cvode or --allow-unstable";
+        << " s): use a smaller --dt, --integrator exp-euler (stable at every step), --integrator cvode or "
+           "--allow-unstable";
     r.status = PointStatus::kUnstableStep;
     r.message = msg.str();
     r.wall_seconds = wall();

@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <sstream>
 
@@ -201,6 +202,17 @@ PredForm pred_form(const stl::ViewPredicate& p, const std::vector<std::string>& 
   return f;
 }
 
+sim::ImpulseOptions impulse_options(const Problem& pb, int max_checkpoints) {
+  sim::ImpulseOptions io;
+  io.dt = pb.dt;
+  io.hold_steps = pb.hold_steps;
+  io.channels = pb.active_channels();
+  io.max_checkpoints = max_checkpoints;
+  if (pb.options.integrator == Integrator::kExpEuler)
+    io.exponential = std::make_shared<const sim::ExpEulerMatrices>(sim::exp_euler_matrices(pb.build.model, pb.dt));
+  return io;
+}
+
 sim::OutputFunctional make_functional(const sim::LureModel& md, double dt, int g, double af, double ar,
                                       int line, double sz, bool end) {
   sim::OutputFunctional o;
@@ -338,11 +350,7 @@ TermSet build_terms(const Problem& pb, const DagEval& dag, int checkpoints) {
       ts.max_terms = std::max(ts.max_terms, static_cast<int>(pt.main.size() + pt.end.size()));
     }
   }
-  sim::ImpulseOptions io;
-  io.dt = pb.dt;
-  io.hold_steps = pb.hold_steps;
-  io.channels = pb.active_channels();
-  io.max_checkpoints = checkpoints;
+  const sim::ImpulseOptions io = impulse_options(pb, checkpoints);
   tbb::parallel_for(std::size_t{0}, ts.functionals.size(), [&](std::size_t j) {
     Functional& F = ts.functionals[j];
     F.bounds = sim::l1_bounds(md, io, F.f, F.klo, F.khi);

@@ -68,6 +68,10 @@ PredForm pred_form(const stl::ViewPredicate& p, const std::vector<std::string>& 
 sim::OutputFunctional make_functional(const sim::LureModel& md, double dt, int g, double af, double ar,
                                       int line, double sz, bool end);
 
+/// Impulse-response options of the problem's discrete model: its Δt, hold and channels, and for
+/// exp-euler its Φ, Γ_v, Γ_u (computed here once); the Euler recursion otherwise.
+sim::ImpulseOptions impulse_options(const Problem& pb, int max_checkpoints);
+
 /// One linear term of a predicate: value(k) = c0 + mult·F(k'), F = functionals[functional].
 struct Term {
   int functional = -1;  ///< −1: constant term (no signal)

@@ -43,6 +43,52 @@ std::string import_text(const sim::Case& c) {
   return out;
 }
 
+std::string ms(double s) { return fmt("%.3g", 1e3 * s) + " ms"; }
+std::string pct(double x) { return std::isfinite(x) ? fmt("%.2g", 100.0 * x) + " %" : std::string("diverged"); }
+
+// The step each integrator needs (sim/step_advice.hpp); the recommendation follows in case_text.
+std::string step_advice_text(const engine::CaseSummary& cs) {
+  std::ostringstream out;
+  if (!cs.advice) {
+    out << "  step needed for 1 % accuracy: not assessed (" << cs.advice_error << ")\n";
+    return out.str();
+  }
+  const sim::StepAdvice& ad = *cs.advice;
+  const sim::StepAdviceOptions defaults;
+  out << "  step needed for " << pct(ad.target) << " accuracy of the frequency deviation (probes of "
+      << fmt("%.2g", defaults.probe_df) << " Hz / " << fmt("%.2g", defaults.probe_z) << " rad against CVODE, "
+      << fmt("%.3g", ad.horizon) << " s):\n";
+  const sim::SchemeStep& e = ad.euler;
+  out << "    euler      stable below " << ms(e.stable_dt) << "; ";
+  if (e.measured)
+    out << "error " << pct(e.error) << " at " << ms(e.probe_dt) << " (" << pct(e.error_half) << " at half, order "
+        << fmt("%.2f", e.order) << "): needs dt < " << ms(e.needed_dt) << "\n";
+  else
+    out << "needs dt < " << ms(e.needed_dt) << " (stability binds; accuracy not probed)\n";
+  const sim::SchemeStep& x = ad.exp_euler;
+  out << "    exp-euler  stable at every step; error " << pct(x.error) << " at " << ms(x.probe_dt) << " ("
+      << pct(x.error_half) << " at half, order " << fmt("%.2f", x.order) << "): "
+      << (x.accurate_capped ? "within the target up to at least " : "needs dt < ") << ms(x.needed_dt) << "\n";
+  out << "    cvode      adaptive (no step to choose; 10-100 times the cost per sample)\n";
+  return out.str();
+}
+
+Json scheme_json(const sim::SchemeStep& x) {
+  Json o;
+  o["stable_dt"] = std::isfinite(x.stable_dt) ? Json(x.stable_dt) : Json(nullptr);
+  o["measured"] = x.measured;
+  if (x.measured) {
+    o["probe_dt"] = x.probe_dt;
+    o["error"] = std::isfinite(x.error) ? Json(x.error) : Json(nullptr);
+    o["error_half"] = std::isfinite(x.error_half) ? Json(x.error_half) : Json(nullptr);
+    o["order"] = x.order;
+    o["accurate_dt"] = x.accurate_dt;
+    o["accurate_capped"] = x.accurate_capped;
+  }
+  o["needed_dt"] = x.needed_dt;
+  return o;
+}
+
 }  // namespace
 
 std::string case_text(const engine::CaseSummary& cs) {
@@ -80,12 +126,17 @@ std::string case_text(const engine::CaseSummary& cs) {
       << (st.stable ? " (stable)" : " (UNSTABLE)") << ", largest stable dt " << fmt("%.6g", st.max_stable_dt)
       << " s (eigenvalue " << complex_text(st.dt_eigenvalue) << ")\n";
   if (st.stable && std::isfinite(st.decay_fraction)) out << "  " << engine::euler_decay_text(st) << "\n";
-  if (c.kind == sim::CaseKind::Network)
-    out << "  recommended: dt " << c.recommended_dt << " s, integrator " << cs.recommended_integrator
-        << (c.recommended_integrator == "auto" ? " (the case states none: Euler if it is stable and keeps half of "
-                                                 "the slowest mode's decay per step at dt, else CVODE)"
-                                               : "")
-        << "\n";
+  out << step_advice_text(cs);
+  if (c.kind == sim::CaseKind::Network) {
+    out << "  recommended: dt " << (c.recommended_integrator == "auto" ? cs.recommended_dt : c.recommended_dt)
+        << " s, integrator " << cs.recommended_integrator;
+    if (c.recommended_integrator == "auto")
+      out << " (the case states none; the rule of --integrator auto: " << cs.integrator_reason << ")";
+    else if (cs.recommended_integrator == "exp-euler" && cs.advice && cs.advice->exp_euler.needed_dt < cs.dt)
+      out << " (the case's choice: the probes above ask for a shorter step, so --integrator auto would "
+             "take cvode at this dt; nadir compare measures the error of mu* itself)";
+    out << "\n";
+  }
   return out.str();
 }
 
@@ -100,10 +151,11 @@ std::string case_stability_warning(const engine::CaseSummary& cs) {
   out << "forward Euler with dt = " << cs.dt << " s is unstable (spectral radius " << fmt("%.4f", st.spectral_radius)
       << " >= 1); the largest stable dt is " << fmt("%.6g", st.max_stable_dt)
       << " s; "
-      << (cs.recommended_integrator == "cvode"
-              ? "the case's recommended integrator is cvode, which simulation commands use unless "
-                "--integrator euler is given (then they refuse this step unless overridden)"
-              : "simulation commands refuse this step unless overridden");
+      << (cs.recommended_integrator != "euler"
+              ? "the case's recommended integrator is " + cs.recommended_integrator +
+                    ", which simulation commands use unless --integrator euler is given (then they "
+                    "refuse this step unless overridden)"
+              : std::string("simulation commands refuse this step unless overridden"));
   return out.str();
 }
 
@@ -114,6 +166,7 @@ Json case_json(const engine::CaseSummary& cs) {
   j["f_s"] = cs.kase.f_s;              // Hz: the per-unit scaling ω_s = 2π·f_s
   j["dt"] = cs.dt;
   j["recommended_integrator"] = cs.recommended_integrator;  // "auto" resolved at dt
+  if (!cs.integrator_reason.empty()) j["integrator_reason"] = cs.integrator_reason;
   j["euler_spectral_radius"] = st.spectral_radius;
   j["euler_stable"] = st.stable;
   j["max_stable_dt"] = st.max_stable_dt;
@@ -123,6 +176,19 @@ Json case_json(const engine::CaseSummary& cs) {
                              // Only a stable step has a decay fraction (unstable: |1 + λΔt| > 1).
                              {"decay_fraction", st.stable ? json_number(st.decay_fraction) : Json(nullptr)},
                              {"dt_for_90_percent", json_number(st.dt_for_90_percent)}};
+  if (cs.advice) {
+    Json adv;
+    adv["target"] = cs.advice->target;
+    adv["probe_mu"] = cs.advice->probe_mu;
+    adv["horizon"] = cs.advice->horizon;
+    adv["euler"] = scheme_json(cs.advice->euler);
+    adv["exp_euler"] = scheme_json(cs.advice->exp_euler);
+    adv["stiff"] = cs.advice->stiff;
+    j["step_advice"] = adv;
+  } else {
+    j["step_advice"] = nullptr;
+    j["step_advice_error"] = cs.advice_error;
+  }
   j["case"] = sim::to_json(cs.kase);
   if (!cs.kase.imported.empty()) {
     Json a = Json::array();

@@ -95,6 +95,8 @@ Json problem_json(const engine::Problem& pb) {
   j["Q"] = pb.Q;
   j["allow_unstable"] = pb.options.allow_unstable;
   j["integrator"] = engine::to_string(pb.options.integrator);
+  // Where --integrator auto (or a case naming none) chose it: why (also one of the notes).
+  if (!pb.integrator_reason.empty()) j["integrator_reason"] = pb.integrator_reason;
   if (pb.options.integrator == engine::Integrator::kCvode) {
     j["rtol"] = pb.options.rtol;
     j["atol"] = pb.options.atol;

@@ -75,7 +75,9 @@ std::string compare_csv(const engine::CompareSummary& s) {
   o << "dt,steps,hold_steps,spectral_radius,max_stable_dt,stable,euler_status,mu_star_euler,critical_euler,"
        "median_mu_i_euler,cvode_status,mu_star_cvode_same_dt,rel_err_mu_star,rel_err_median,"
        "rel_err_mu_star_same_dt,process_effect,err_f_hz,err_rocof_hz_per_s,err_zmax_rad,local_order,"
-       "wall_seconds\n";
+       "wall_seconds,exp_euler_status,mu_star_exp_euler,critical_exp_euler,median_mu_i_exp_euler,"
+       "rel_err_mu_star_exp_euler,rel_err_median_exp_euler,rel_err_mu_star_same_dt_exp_euler,err_f_hz_exp_euler,"
+       "err_rocof_hz_per_s_exp_euler,err_zmax_rad_exp_euler,local_order_exp_euler\n";
   auto opt = [&](std::optional<double> x) {
     if (x) o << *x;
   };
@@ -107,7 +109,24 @@ std::string compare_csv(const engine::CompareSummary& s) {
     opt(r.err_zmax);
     o << ",";
     opt(r.local_order);
-    o << "," << r.wall_seconds << "\n";
+    o << "," << r.wall_seconds << ",";
+    if (r.exp_euler) {
+      const engine::SchemeRow& x = *r.exp_euler;
+      o << engine::to_string(x.run.status) << ",";
+      if (x.run.has_mu_star()) o << x.run.mu_star;
+      o << ",";
+      if (x.run.critical >= 0) o << x.run.critical;
+      o << ",";
+      if (x.run.has_mu_star()) o << x.run.median;
+      for (const auto& v : {x.rel_err_mu_star, x.rel_err_median, x.rel_err_mu_star_same_dt, x.err_f, x.err_rocof,
+                            x.err_zmax, x.local_order}) {
+        o << ",";
+        opt(v);
+      }
+    } else {
+      o << ",,,,,,,,,,";
+    }
+    o << "\n";
   }
   return o.str();
 }
@@ -175,6 +194,29 @@ std::string compare_text(const engine::Problem& probe, const engine::CompareOpti
   out << "largest Δt with Euler's μ*_Q within " << 100.0 * co.within << " % of CVODE's"
             << " (and every finer Δt of the list too): "
             << (s.largest_dt_within ? g(s.largest_dt_within, 6) + " s" : std::string("none")) << "\n\n";
+  const bool any_exp =
+      std::any_of(s.rows.begin(), s.rows.end(), [](const engine::CompareRow& r) { return r.exp_euler.has_value(); });
+  if (any_exp) {
+    out << "exponential Euler (exact linear part, stable at every Δt), same scenarios:\n";
+    out << cell("Δt s", 8) << cell("μ*_Q exp", 12) << cell("crit", 6);
+    if (fixed && co.cvode_each_dt) out << cell("err same Δt", 12);
+    out << cell("err μ*_Q", 10) << cell("err med", 10) << cell("max|Δf| Hz", 11) << cell("|Δrocof|", 10)
+        << cell("|Δzmax| rad", 12) << cell("order", 7) << "\n";
+    for (const auto& r : s.rows) {
+      if (!r.exp_euler) continue;
+      const engine::SchemeRow& x = *r.exp_euler;
+      out << cell(g(r.dt, 4), 8) << cell(run_mu(x.run), 12)
+          << cell(x.run.critical >= 0 ? std::to_string(x.run.critical) : "—", 6);
+      if (fixed && co.cvode_each_dt) out << cell(pct(x.rel_err_mu_star_same_dt), 12);
+      out << cell(pct(x.rel_err_mu_star), 10) << cell(pct(x.rel_err_median), 10) << cell(g(x.err_f, 3), 11)
+          << cell(g(x.err_rocof, 3), 10) << cell(g(x.err_zmax, 3), 12) << cell(g(x.local_order, 3), 7) << "\n";
+    }
+    out << "fitted order of exp-euler's trajectory error: " << g(s.exp_euler_fitted_order, 3) << "\n";
+    out << "largest Δt with exp-euler's μ*_Q within " << 100.0 * co.within << " % of CVODE's"
+        << " (and every finer Δt of the list too): "
+        << (s.exp_euler_largest_dt_within ? g(s.exp_euler_largest_dt_within, 6) + " s" : std::string("none"))
+        << "\n\n";
+  }
   out << "what the columns measure:\n";
   if (fixed) {
     out << "  err μ*_Q, err med: (Euler − CVODE reference)/reference for μ*_Q and the median μ_i*; the same\n"
@@ -192,6 +234,9 @@ std::string compare_text(const engine::Problem& probe, const engine::CompareOpti
             << s.trajectory_mu << " p.u. on scenarios";
   for (long i : s.trajectory_scenarios) out << " " << i;
   out << ", both sampled at Δt: integration error alone; order: local slope against the previous row\n";
+  if (any_exp)
+    out << "  exponential Euler: the same columns for exp-euler (its linear part is exact, only the held\n"
+           "    line nonlinearity errs), on the same scenarios and against the same reference\n";
   out << "wall " << std::setprecision(3) << s.wall_seconds << " s\n";
   return out.str();
 }
@@ -269,6 +314,20 @@ Json compare_json(const engine::Problem& probe, const engine::ProblemOptions& o,
     rj["err_rocof"] = opt_json(r.err_rocof);
     rj["err_zmax"] = opt_json(r.err_zmax);
     rj["local_order"] = opt_json(r.local_order);
+    if (r.exp_euler) {
+      const engine::SchemeRow& x = *r.exp_euler;
+      Json xj = run_json(x.run);
+      xj["rel_err_mu_star"] = opt_json(x.rel_err_mu_star);
+      xj["rel_err_median"] = opt_json(x.rel_err_median);
+      xj["rel_err_mu_star_same_dt"] = opt_json(x.rel_err_mu_star_same_dt);
+      xj["err_f"] = opt_json(x.err_f);
+      xj["err_rocof"] = opt_json(x.err_rocof);
+      xj["err_zmax"] = opt_json(x.err_zmax);
+      xj["local_order"] = opt_json(x.local_order);
+      rj["exp_euler"] = xj;
+    } else {
+      rj["exp_euler"] = nullptr;
+    }
     rj["scenario_digest"] = r.scenario_digest;
     rj["wall_seconds"] = r.wall_seconds;
     rows.push_back(rj);
@@ -277,6 +336,8 @@ Json compare_json(const engine::Problem& probe, const engine::ProblemOptions& o,
   j["trajectory"] = {{"mu", s.trajectory_mu}, {"scenarios", s.trajectory_scenarios}};
   j["fitted_order"] = opt_json(s.fitted_order);
   j["largest_dt_within"] = opt_json(s.largest_dt_within);
+  j["exp_euler_fitted_order"] = opt_json(s.exp_euler_fitted_order);
+  j["exp_euler_largest_dt_within"] = opt_json(s.exp_euler_largest_dt_within);
   j["wall_seconds"] = s.wall_seconds;
   Json pj = problem_json(probe);
   pj.erase("dt");
@@ -284,6 +345,7 @@ Json compare_json(const engine::Problem& probe, const engine::ProblemOptions& o,
   pj.erase("euler_spectral_radius");
   pj.erase("max_stable_dt");
   pj.erase("integrator");
+  pj.erase("integrator_reason");
   pj["horizon"] = s.horizon;
   pj["scenarios"]["kind"] = o.scenario_kind == engine::ScenarioKind::kFile ? "file" : "random";
   if (o.scenario_kind == engine::ScenarioKind::kFile) pj["scenarios"]["file"] = o.scenarios_file;

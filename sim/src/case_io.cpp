@@ -590,8 +590,9 @@ void apply_dynamic_data(Case& c, const DynamicData& d, bool fill_missing) {
   } else if (fill_missing) {
     // Physical scaling makes most imports stiff (docs/model.md): the choice is the model's.
     c.recommended_integrator = "auto";
-    scalar_defaults.push_back("recommended_integrator = auto (forward Euler where it is stable and keeps "
-                              "half of the slowest mode's decay per step at the step used, else CVODE)");
+    scalar_defaults.push_back("recommended_integrator = auto (at the step used: forward Euler where it is "
+                              "stable above 1 ms and keeps half of the slowest mode's decay per step, "
+                              "else exp-euler where it is accurate to 1 %, else CVODE)");
   }
   if (d.recommended_dt) c.recommended_dt = *d.recommended_dt;
   else if (fill_missing && std::isnan(c.recommended_dt)) {

@@ -22,6 +22,10 @@ void ImpulseOptions::validate(const LureModel& model) const {
                        std::to_string(model.channels() - 1));
   if (max_checkpoints < 1)
     throw InputError("ImpulseOptions.max_checkpoints = " + std::to_string(max_checkpoints) + ": must be ≥ 1");
+  if (exponential && (exponential->dt != dt || exponential->Phi.rows() != model.nx))
+    throw InputError("ImpulseOptions.exponential: the exp-euler matrices are for dt = " +
+                     std::to_string(exponential->dt) + " s and " + std::to_string(exponential->Phi.rows()) +
+                     " states, not dt = " + std::to_string(dt) + " s and " + std::to_string(model.nx));
 }
 
 std::size_t ImpulseBounds::checkpoint_of(long k) const {
@@ -37,11 +41,17 @@ struct Discrete {
 
 Discrete discretise(const LureModel& md, const ImpulseOptions& o) {
   Discrete d;
-  d.Abar = Eigen::MatrixXd::Identity(md.nx, md.nx) + o.dt * md.A;
   std::vector<int> ch = o.channels;
   if (ch.empty())
     for (int c = 0; c < md.channels(); ++c) ch.push_back(c);
   d.Bu.resize(md.nx, static_cast<Eigen::Index>(ch.size()));
+  if (o.exponential) {
+    d.Abar = o.exponential->Phi;
+    for (std::size_t j = 0; j < ch.size(); ++j) d.Bu.col(static_cast<Eigen::Index>(j)) = o.exponential->Gamma_u.col(ch[j]);
+    d.Bv = o.exponential->Gamma_v;
+    return d;
+  }
+  d.Abar = Eigen::MatrixXd::Identity(md.nx, md.nx) + o.dt * md.A;
   for (std::size_t j = 0; j < ch.size(); ++j) d.Bu.col(static_cast<Eigen::Index>(j)) = o.dt * md.B_u.col(ch[j]);
   d.Bv = o.dt * md.B_v;
   return d;

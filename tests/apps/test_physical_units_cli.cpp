@@ -154,28 +154,34 @@ TEST(Discretisation, DtOtherThanRecommendedWithoutHoldIsWarned) {
 }
 
 // A MATPOWER import states no integrator ("auto"): physically scaled, case14's load-bus modes make
-// forward Euler unstable at the 5 ms default (largest stable step 2.87 µs), so CVODE is chosen;
-// at Δt = 1 µs Euler is stable and keeps nearly all of the slowest mode's decay, so Euler is.
-// Every report says which and why.
-TEST(Discretisation, ImportWithoutIntegratorGetsCvodeWhereEulerIsUnstableAndEulerWhereItIsAccurate) {
+// forward Euler unstable at the 5 ms default (largest stable step 2.87 µs), and exp-euler is
+// accurate there, so the rule of --integrator auto (engine::choose_integrator) takes exp-euler;
+// at Δt = 1 µs Euler is stable, but only below 1 ms (stiff), so it is exp-euler again. Every
+// report says which and why.
+TEST(Discretisation, ImportWithoutIntegratorGetsExpEulerWhereEulerIsStiffOrUnstable) {
   const std::string c14 = "--case " + nadir::test::matpower_case("case14.m");
   const auto c = run_nadir("case " + c14);
   ASSERT_EQ(c.code, 0) << c.err;
-  EXPECT_NE(c.out.find("integrator cvode (the case states none"), std::string::npos) << c.out;
-  EXPECT_NE(c.err.find("recommended integrator is cvode"), std::string::npos) << c.err;
+  EXPECT_NE(c.out.find("integrator exp-euler (the case states none"), std::string::npos) << c.out;
+  EXPECT_NE(c.err.find("recommended integrator is exp-euler"), std::string::npos) << c.err;
   const auto r = run_nadir("simulate " + c14 + " --profile step --buses 4 --mu 0.1 --horizon 1 --json -");
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
-  EXPECT_EQ(j["problem"]["integrator"], "cvode");
+  EXPECT_EQ(j["problem"]["integrator"], "exp-euler");
   ASSERT_EQ(j["problem"]["notes"].size(), 1u);
-  EXPECT_NE(j["problem"]["notes"][0].get<std::string>().find("recommends cvode, since forward Euler there is unstable"),
+  EXPECT_NE(j["problem"]["notes"][0].get<std::string>().find(
+                "integrator auto: exp-euler at dt = 0.005 s, since forward Euler is unstable"),
+            std::string::npos)
+      << j["problem"]["notes"][0];
+  EXPECT_NE(j["problem"]["integrator_reason"].get<std::string>().find("exp-euler meets 1 % accuracy"),
             std::string::npos);
   const auto e = run_nadir("simulate " + c14 + " --profile step --buses 4 --mu 0.1 --dt 1e-6 --horizon 0.001 --json -");
   ASSERT_EQ(e.code, 0) << e.err;
   const json k = json::parse(e.out);
-  EXPECT_EQ(k["problem"]["integrator"], "euler");
-  EXPECT_NE(k["problem"]["notes"][0].get<std::string>().find("recommends euler, since forward Euler there is stable"),
-            std::string::npos);
+  EXPECT_EQ(k["problem"]["integrator"], "exp-euler");
+  EXPECT_NE(k["problem"]["notes"][0].get<std::string>().find("forward Euler is stable only below"),
+            std::string::npos)
+      << k["problem"]["notes"][0];
   // An explicit --integrator is obeyed: Euler at 5 ms is then refused as unstable.
   const auto x = run_nadir("simulate " + c14 + " --profile step --buses 4 --mu 0.1 --horizon 1 --integrator euler");
   EXPECT_EQ(x.code, 3) << x.err;

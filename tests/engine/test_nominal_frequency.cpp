@@ -111,7 +111,7 @@ TEST(NominalFrequency, Ieee9ProblemCarriesTheScalingNoteInTextAndJson) {
 TEST(NominalFrequency, CaseRecommendedIntegratorIsTheDefault) {
   ProblemOptions o;
   o.case_name = "ieee39";
-  EXPECT_EQ(recommended_integrator(o), Integrator::kCvode);
+  EXPECT_EQ(recommended_integrator(o), Integrator::kExpEuler);
   o.case_name = "ieee9";
   EXPECT_EQ(recommended_integrator(o), Integrator::kEuler);
   // `nadir case --json` reports both frequencies in Hz.

@@ -1,4 +1,5 @@
-// Nothing allocates in the Euler step loop (the guide's rule 3): once a worker's workspace is
+// Nothing allocates in the step loop of forward or exponential Euler (the guide's rule 3): once a
+// worker's workspace is
 // sized, a whole block — fills of the disturbance chunks, lanes stopping early and the block
 // compacting — makes no call of operator new, for the lane-major random generator and for a
 // source without a lane-major path (a profile).
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "nadir/sim/euler.hpp"
+#include "nadir/sim/exp_euler.hpp"
 #include "nadir/sim/scenarios.hpp"
 #include "sim/test_cvode_models.hpp"
 
@@ -52,7 +54,8 @@ TEST(EulerStepLoop, AllocatesNothingOnceTheWorkspaceIsSized) {
   opt.dt = 0.001;
   opt.steps = 3000;  // ~94 chunks of 32 steps: the fills inside the loop are exercised
   opt.batch_size = 24;
-  const EulerSimulator sim(md, opt);
+  const EulerSimulator euler(md, opt);
+  const ExpEulerSimulator exp_euler(md, opt);
   RandomScenarioOptions ro;
   ro.seed = 3;
   ro.channels = md.channels();
@@ -68,7 +71,10 @@ TEST(EulerStepLoop, AllocatesNothingOnceTheWorkspaceIsSized) {
   const auto profile = make_profile("scenario2", po);
   std::vector<LaneJob> jobs;
   for (long i = 0; i < 20; ++i) jobs.push_back({i, 0.5 + 0.05 * i});
-  for (const ScenarioSource* src : {random.get(), profile.get()}) {
+  const std::vector<std::pair<const LaneSimulator*, const ScenarioSource*>> runs = {
+      {&euler, random.get()}, {&euler, profile.get()}, {&exp_euler, random.get()}, {&exp_euler, profile.get()}};
+  for (const auto& [simp, src] : runs) {
+    const LaneSimulator& sim = *simp;
     const auto ws = sim.make_workspace();
     StoppingObserver warm;
     sim.run_block(*ws, *src, 0, jobs, warm);  // sizes w_lane for the profile
@@ -80,7 +86,7 @@ TEST(EulerStepLoop, AllocatesNothingOnceTheWorkspaceIsSized) {
       counters = sim.run_block(*ws, *src, 0, jobs, obs);
       allocations = c.count();
     }
-    EXPECT_EQ(allocations, 0) << (src == random.get() ? "random source" : "profile source");
+    EXPECT_EQ(allocations, 0) << sim.scheme() << ", " << (src == random.get() ? "random source" : "profile source");
     // Lane l stops at the first decision check (every check_interval = 8 samples) at or after
     // 100·(l + 1) samples, having run that many steps.
     long long expected = 0;

@@ -195,7 +195,7 @@ TEST(Ieee39, IsThePhysicalSixtyHertzReferenceCase) {
     const double expect = gen ? b.Pd / 100.0 : std::max(b.Pd / 100.0, 0.01);
     EXPECT_NEAR(b.D_L, expect, 1e-12) << b.id;
   }
-  EXPECT_EQ(c.recommended_integrator, "cvode");
+  EXPECT_EQ(c.recommended_integrator, "exp-euler");  // docs/model.md "Which integrator"
   const ModelBuild m = build_model(c);
   EXPECT_EQ(m.model.f_nominal, 60.0);
   EXPECT_LT(m.equilibrium_residual, 1e-10);

@@ -1,12 +1,16 @@
 #pragma once
-// `nadir case`: a case with its settings applied, its Lur'e model (equilibrium, power flow) and
-// the forward-Euler stability of a step.
+// `nadir case`: a case with its settings applied, its Lur'e model (equilibrium, power flow), the
+// forward-Euler stability of a step and the step each fixed-step integrator needs
+// (sim/step_advice.hpp).
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "nadir/engine/integrator_choice.hpp"
 #include "nadir/sim/model.hpp"
 #include "nadir/sim/network.hpp"
 #include "nadir/sim/stability.hpp"
+#include "nadir/sim/step_advice.hpp"
 
 namespace nadir::engine {
 
@@ -26,15 +30,20 @@ struct CaseSummary {
   sim::ModelBuild build;              ///< the model's remarks in build.warnings
   double dt = 0.0;                    ///< the step checked, s
   sim::EulerStability stability;      ///< of I + Δt·A at dt
-  /// The integrator the case recommends ("euler" or "cvode"): its recommended_integrator, with
-  /// "auto" (an import that states none) resolved at dt by auto_integrator_name.
+  /// The step Euler and exp-euler need for 1 % accuracy (probes against CVODE at max(dt, 1 ms),
+  /// advice_options); empty when
+  /// it could not be assessed (advice_error says why: an unstable linear part, a CVODE failure).
+  std::optional<sim::StepAdvice> advice;
+  std::string advice_error;
+  /// The integrator the case recommends ("euler", "exp-euler" or "cvode"): its
+  /// recommended_integrator, with "auto" (an import that states none) resolved at dt by
+  /// choose_integrator; integrator_reason is the rule's reason then (empty otherwise).
   std::string recommended_integrator;
+  std::string integrator_reason;
+  /// The step to use with it (s): the rule's suggested step for "auto", else dt.
+  double recommended_dt = 0.0;
 };
 
-/// The recommendation of a case whose recommended_integrator is "auto" (MATPOWER and PSS/E
-/// imports without one): "euler" where forward Euler at the step is stable and keeps at least
-/// half of the slowest mode's decay per step (stability.decay_fraction ≥ 0.5), else "cvode".
-std::string auto_integrator_name(const sim::EulerStability& stability);
 
 /// Builds the model of `kase` (from load_case(options)) and checks the step. When there is no
 /// equilibrium after load_scale settings, the error also names the largest load_scale of the case

@@ -1,7 +1,8 @@
 #pragma once
 // Feasibility checks: simulate scenario i at disturbance scale μ, stream the outputs into the STL
 // monitor and stop as soon as the verdict ρ(Ψ, 0) ≥ ε (feasible) or < ε (infeasible) is certain.
-// Many checks run at once: lanes of the batched Euler simulator, or one CVODE instance per worker.
+// Many checks run at once: lanes of a batched fixed-step simulator (forward or exponential Euler),
+// or one CVODE instance per worker.
 #include <atomic>
 #include <memory>
 #include <span>
@@ -10,6 +11,7 @@
 
 #include "nadir/sim/cvode.hpp"
 #include "nadir/sim/euler.hpp"
+#include "nadir/sim/exp_euler.hpp"
 #include "nadir/sim/lure.hpp"
 #include "nadir/sim/scenarios.hpp"
 #include "nadir/stl/monitor.hpp"
@@ -18,16 +20,30 @@
 
 namespace nadir::engine {
 
-/// Which integrator produces the trajectories.
-enum class Integrator { kEuler, kCvode };
-const char* to_string(Integrator integrator);
-Integrator integrator_from_string(std::string_view text);  ///< "euler" | "cvode"; InputError else
+/// Which integrator produces the trajectories: forward Euler (the paper's discrete model), CVODE
+/// (the continuous-time reference) or exponential Euler (exact linear part, stable at any step:
+/// for stiff physical cases; docs/model.md "Which integrator"). kAuto is a request, resolved by
+/// make_problem with choose_integrator (integrator_choice.hpp); no checker runs with kAuto.
+enum class Integrator { kEuler, kCvode, kExpEuler, kAuto };
+const char* to_string(Integrator integrator);  ///< "euler" | "cvode" | "exp-euler" | "auto"
+/// Inverse of to_string (exact); InputError naming the valid names otherwise.
+Integrator integrator_from_string(std::string_view text);
+/// The names accepted by integrator_from_string, in enum order.
+std::vector<std::string> integrator_names();
+/// True for the batched fixed-step integrators (Euler, exp-euler), false for CVODE and kAuto.
+inline bool is_fixed_step(Integrator integrator) {
+  return integrator == Integrator::kEuler || integrator == Integrator::kExpEuler;
+}
+
+/// The batched simulator of a fixed-step integrator (kEuler or kExpEuler; logic_error otherwise).
+std::unique_ptr<sim::LaneSimulator> make_lane_simulator(const sim::LureModel& model, Integrator integrator,
+                                                        const sim::EulerOptions& options);
 
 struct CheckOptions {
   Integrator integrator = Integrator::kEuler;
   double eps = 0.0;          ///< robustness margin ε: feasible ⇔ ρ(Ψ, 0) ≥ ε
   bool early_stop = true;    ///< stop a simulation once its verdict is certain
-  sim::EulerOptions euler;   ///< dt and steps are the problem's; batch_size etc.
+  sim::EulerOptions euler;   ///< dt and steps are the problem's (every integrator); batch_size etc.
   sim::CvodeOptions cvode;   ///< tolerances of the reference
   long hold_steps = 1;       ///< hint for CVODE: w changes only at multiples of this
   /// Polled while simulating (Euler: every check_interval samples of every lane; CVODE: every
@@ -56,7 +72,7 @@ struct CheckResult {
 struct CheckCounters {
   long long simulations = 0;
   long long scenario_steps = 0;
-  double busy_seconds = 0.0;  ///< Euler: sim::EulerCounters::busy_seconds (0 for CVODE)
+  double busy_seconds = 0.0;  ///< fixed-step: sim::EulerCounters::busy_seconds (0 for CVODE)
   long long diverged = 0;         ///< simulations whose state became NaN/Inf (counted infeasible)
   long long solver_failures = 0;  ///< CVODE runs that failed (counted infeasible)
   CheckCounters& operator+=(const CheckCounters& c) {
@@ -88,14 +104,16 @@ class Checker {
   const sim::LureModel& model() const { return model_; }
   const stl::Program& program() const { return program_; }
   const sim::ScenarioSource& source() const { return source_; }
+  /// The fixed-step simulator (Euler or exp-euler); null for CVODE.
+  const sim::LaneSimulator* lane_simulator() const { return lanes_.get(); }
 
  private:
   const sim::LureModel& model_;
   const stl::Program& program_;
   const sim::ScenarioSource& source_;
   CheckOptions options_;
-  std::unique_ptr<sim::EulerSimulator> euler_;
-  std::unique_ptr<MonitorPool> monitors_;
+  std::unique_ptr<sim::LaneSimulator> lanes_;  // Euler or exp-euler; null for CVODE
+  std::unique_ptr<MonitorPool> monitors_;      // with lanes_
 };
 
 /// Trajectory of one scenario at one μ (for `nadir simulate`, plots and binding details):

@@ -2,6 +2,9 @@
 // Discretisation study (`nadir compare`): how much of μ*_Q is physics and how much is the Euler
 // step Δt, measured against the CVODE reference (docs/method.md §3) on one scenario set.
 //
+// Every Δt runs each fixed-step integrator of CompareOptions::integrators (forward Euler, the
+// paper's model, and exponential Euler, stable at any step) on the same scenarios.
+//
 // Two modes:
 //   kFixed (default): the disturbance *process* is held fixed. Every scenario is one value per
 //     hold interval of length h (default: the largest Δt of the list, which must be a whole
@@ -53,6 +56,10 @@ struct CompareOptions {
   bool cvode_each_dt = false;            ///< kFixed: also CVODE sampled at every Δt (integration-only μ error)
   double tol = 1e-6;                     ///< threshold grid step bound (p.u.), as bisect
   double mu_max = 100.0;                 ///< search cap (p.u.), as bisect
+  /// The fixed-step integrators studied at every Δt, each at most once: kEuler (the paper's
+  /// model) and/or kExpEuler; CVODE is always the reference. exp-euler is dropped with a warning
+  /// when the case has too many states for it (sim::ExpEulerOptions::max_states).
+  std::vector<Integrator> integrators = {Integrator::kEuler, Integrator::kExpEuler};
   void validate() const;                 ///< InputError naming field, value, rule and hint
 };
 
@@ -87,13 +94,22 @@ struct ReferencePoint {
   std::optional<double> max_rel_change_mu_i; ///< max_i |μ_i*(rtol) − μ_i*(previous)| / μ_i*(previous)
 };
 
+/// A fixed-step integrator other than Euler (exp-euler) at one Δt, against the reference exactly
+/// as CompareRow's Euler fields are.
+struct SchemeRow {
+  ThresholdRun run;
+  std::optional<double> rel_err_mu_star, rel_err_median, rel_err_mu_star_same_dt;
+  std::optional<double> err_f, err_rocof, err_zmax, local_order;
+};
+
 /// One Δt of the study.
 struct CompareRow {
   double dt = 0.0;
   long steps = 0;                     ///< N = horizon / Δt
   long hold_steps = 1;                ///< h / Δt
   sim::EulerStability stability;
-  ThresholdRun euler;                 ///< status kUnstable when Euler is unstable at Δt
+  ThresholdRun euler;                 ///< status kUnstable when Euler is unstable at Δt, kSkipped
+                                      ///< when Euler is not among CompareOptions::integrators
   std::optional<ThresholdRun> cvode;  ///< CVODE on this row's scenarios and grid (kFollowsDt, or cvode_each_dt)
   // Relative errors of Euler (signed): in kFixed against the reference (total effect of Δt), in
   // kFollowsDt against this row's CVODE (discretisation at the same process).
@@ -109,7 +125,9 @@ struct CompareRow {
   std::optional<double> err_zmax;     ///< rad
   std::optional<double> local_order;  ///< log(err_f/err_f(previous row)) / log(Δt/Δt(previous))
   std::string scenario_digest;        ///< FNV-1a of w(t) at the hold-interval starts: equal across rows in kFixed
-  double wall_seconds = 0.0;          ///< this row's Euler thresholds and trajectories
+  /// Exponential Euler on the same scenarios and grid (when studied); never unstable.
+  std::optional<SchemeRow> exp_euler;
+  double wall_seconds = 0.0;          ///< this row's fixed-step thresholds and trajectories
 };
 
 enum class CompareStatus { kOk, kInfeasibleAtZero, kInterrupted };
@@ -129,6 +147,8 @@ struct CompareSummary {
   double trajectory_mu = 0.0;
   std::optional<double> fitted_order; ///< least-squares slope of log err_f against log Δt
   std::optional<double> largest_dt_within;  ///< largest Δt such that it and every finer row are within
+  std::optional<double> exp_euler_fitted_order;       ///< the same two for exp-euler
+  std::optional<double> exp_euler_largest_dt_within;
   std::vector<std::string> warnings;
   std::vector<std::string> problem_warnings;  ///< from building the problems (clipped windows, case)
   double wall_seconds = 0.0;

@@ -39,7 +39,8 @@ struct ProblemOptions {
   std::optional<double> zbar;             ///< line-angle limit z̄ (rad), the spec's `zbar`
   bool round_bounds = true;               ///< docs/method.md §5 window rounding when Δt does not divide a bound
   double eps = 0.0;                       ///< robustness margin ε
-  // Integrator.
+  // Integrator (kAuto: resolved by make_problem with choose_integrator; the CLI passes it for
+  // --integrator auto and for a case that names no integrator).
   Integrator integrator = Integrator::kEuler;
   double rtol = 1e-10, atol = 1e-12;      ///< CVODE tolerances
   int batch_size = 64;                    ///< Euler lanes per block
@@ -79,6 +80,10 @@ struct Problem {
   /// case with f_s ≠ f_nominal (sim::scaling_note), …
   std::vector<std::string> notes;
   sim::EulerStability stability;
+  /// Why options.integrator was chosen when kAuto was asked for ("" otherwise): the reason of
+  /// choose_integrator, e.g. "forward Euler is stable only below 0.153 ms (stiff: below 1 ms); …".
+  /// The full sentence is also one of `notes`.
+  std::string integrator_reason;
 
   /// The checker for this problem (scenarios as given).
   std::unique_ptr<Checker> make_checker() const;
@@ -98,7 +103,8 @@ std::string default_spec_name(double f_nominal);
 std::string default_spec_name(const ProblemOptions& options);
 
 /// The integrator the case of `options` recommends (sim::Case::recommended_integrator, checked:
-/// InputError naming the case and the valid names for an unknown one).
+/// InputError naming the case and the valid names for an unknown one); kAuto for a case that names
+/// none ("auto"), which make_problem resolves with choose_integrator.
 Integrator recommended_integrator(const ProblemOptions& options);
 
 /// "slowest-decaying mode λ = a ± bi s⁻¹: Euler keeps X % of its decay per step (…)".

@@ -1,9 +1,11 @@
 #pragma once
-// Worst-case (ℓ1) gains of linear outputs of the Euler model, by a recursive impulse response
+// Worst-case (ℓ1) gains of linear outputs of the fixed-step models, by a recursive impulse response
 // (docs/worst-case.md). The forward-Euler model of docs/method.md §3 with x_0 = 0,
 //
 //   x_{k+1} = Ā x_k + B̄_v v_k + B̄_u μ w_k,   Ā = I + ΔtA, B̄_v = ΔtB_v, B̄_u = ΔtB_u,
 //
+// or the exponential-Euler model (exp_euler.hpp), the same recursion with Ā = Φ = e^{AΔt},
+// B̄_v = Γ_v and B̄_u = Γ_u (ImpulseOptions::exponential),
 // is linear in the two inputs (μw, v). A linear output o(k) = r0·x_k + r1·x_{k+1} (f_g and z_ℓ
 // need only r0; rocof_g, a forward difference, needs r1) is therefore
 //
@@ -14,11 +16,13 @@
 // [bH, bH+H) of absolute time, so the coefficients of one block add up before the absolute value.
 // Cost: O(K·nx²) for the recursion plus O(K·channels) for the sums, for all samples k ≤ K at once
 // (never an N × N matrix); with H > 1 the prefix sums of p_i B̄_u are kept (K × channels).
+#include <memory>
 #include <span>
 #include <vector>
 
 #include <Eigen/Dense>
 
+#include "nadir/sim/exp_euler.hpp"
 #include "nadir/sim/lure.hpp"
 
 namespace nadir::sim {
@@ -31,10 +35,13 @@ struct OutputFunctional {
 };
 
 struct ImpulseOptions {
-  double dt = 0.0;               ///< Euler step Δt (s) > 0
+  double dt = 0.0;               ///< step Δt (s) > 0
   long hold_steps = 1;           ///< H ≥ 1: w constant over [bH, bH + H)
   std::vector<int> channels;     ///< disturbed channels of w (the others are 0); empty = all m + n
   int max_checkpoints = 2048;    ///< samples at which the v gains are kept (see ImpulseBounds)
+  /// Null: forward Euler. Otherwise exp-euler's Φ, Γ_v, Γ_u at the same dt (computed once by the
+  /// caller with exp_euler_matrices and shared by every output's bounds).
+  std::shared_ptr<const ExpEulerMatrices> exponential;
   void validate(const LureModel& model) const;  ///< throws InputError naming the field
 };
 
