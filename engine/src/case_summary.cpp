@@ -37,13 +37,11 @@ CaseSummary summarise_case(sim::Case kase, const CaseOptions& options) {
     out.advice_error = e.what();  // the summary says so; the case itself is fine
   }
   out.recommended_integrator = kase.recommended_integrator;
-  out.recommended_dt = out.dt;
   if (kase.recommended_integrator == "auto") {
     const IntegratorChoice ch =
         choose_integrator(out.build.model, out.stability, out.advice ? &*out.advice : nullptr);
     out.recommended_integrator = to_string(ch.integrator);
     out.integrator_reason = ch.reason;
-    out.recommended_dt = ch.suggested_dt;
   }
   out.kase = std::move(kase);
   return out;

@@ -84,6 +84,11 @@ IntegratorChoice choose_integrator(const sim::LureModel& model, const sim::Euler
   c.integrator = Integrator::kCvode;
   c.reason = why_not_euler + ", and exp-euler needs dt < " + ms(x.needed_dt) + " for 1 % accuracy";
   c.suggested_dt = x.needed_dt > 0.0 ? sim::nice_step_below(x.needed_dt) : 0.0;
+  if (c.suggested_dt > 0.0) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%g", c.suggested_dt);
+    c.reason += std::string(" (--integrator exp-euler --dt ") + buf + " is)";
+  }
   return c;
 }
 

@@ -214,8 +214,6 @@ Problem make_problem(const ProblemOptions& options) {
     std::ostringstream s;
     s.precision(3);
     s << "integrator auto: " << to_string(ch.integrator) << " at dt = " << pb.dt << " s, since " << ch.reason;
-    if (ch.integrator == Integrator::kCvode && ch.suggested_dt > 0.0)
-      s << " (exp-euler would be accurate at --dt " << ch.suggested_dt << ")";
     s << " (--integrator chooses another)";
     pb.notes.push_back(s.str());
   }

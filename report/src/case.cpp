@@ -128,7 +128,8 @@ std::string case_text(const engine::CaseSummary& cs) {
   if (st.stable && std::isfinite(st.decay_fraction)) out << "  " << engine::euler_decay_text(st) << "\n";
   out << step_advice_text(cs);
   if (c.kind == sim::CaseKind::Network) {
-    out << "  recommended: dt " << (c.recommended_integrator == "auto" ? cs.recommended_dt : c.recommended_dt)
+    // "auto" was resolved at the step checked; a named integrator goes with the case's step.
+    out << "  recommended: dt " << (c.recommended_integrator == "auto" ? cs.dt : c.recommended_dt)
         << " s, integrator " << cs.recommended_integrator;
     if (c.recommended_integrator == "auto")
       out << " (the case states none; the rule of --integrator auto: " << cs.integrator_reason << ")";

@@ -40,8 +40,6 @@ struct CaseSummary {
   /// choose_integrator; integrator_reason is the rule's reason then (empty otherwise).
   std::string recommended_integrator;
   std::string integrator_reason;
-  /// The step to use with it (s): the rule's suggested step for "auto", else dt.
-  double recommended_dt = 0.0;
 };
 
 

@@ -14,8 +14,8 @@ namespace nadir::engine {
 struct IntegratorChoice {
   Integrator integrator = Integrator::kEuler;  ///< never kAuto
   std::string reason;  ///< one sentence, "forward Euler is …": why this integrator at this step
-  /// The step to use with it (s): stability.dt when the choice is accurate there; for CVODE, the
-  /// step at which exp-euler would be (0 when there is none).
+  /// For euler and exp-euler, stability.dt; for CVODE, the step (1, 2 or 5 times a power of ten)
+  /// at which exp-euler would be accurate (0 when there is none; the reason names it too).
   double suggested_dt = 0.0;
 };
 
