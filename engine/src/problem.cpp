@@ -318,7 +318,7 @@ Problem make_problem(const ProblemOptions& options) {
   spdlog::debug("problem: case '{}' ({} generator buses, {} other buses, {} lines, {} states), "
                 "spec '{}', dt = {} s, {} steps ({} s), Q = {} scenarios, integrator {}",
                 options.case_name, md.m, md.n, md.lines, md.nx, pb.spec_label, pb.dt, pb.steps,
-                pb.horizon, pb.Q, to_string(options.integrator));
+                pb.horizon, pb.Q, to_string(pb.options.integrator));
   return pb;
 }
 
