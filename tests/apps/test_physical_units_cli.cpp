@@ -214,7 +214,7 @@ TEST(ReadmeNumbers, TheIeee39LossOfInfeedExampleIsWhatNadirComputes) {
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_GE(j["rho"].get<double>(), 0.0);
-  EXPECT_EQ(j["problem"]["integrator"], "cvode");
+  EXPECT_EQ(j["problem"]["integrator"], "exp-euler");  // ieee39's recommended integrator
   char above[32];
   std::snprintf(above, sizeof above, "%.7f", std::stod(mu) + 1e-5);
   const auto a = run_nadir(run + above);
