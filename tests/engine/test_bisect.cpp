@@ -295,6 +295,39 @@ TEST(Bisect, ResultIndependentOfThreadsAndBatchSize) {
   }
 }
 
+// The same for exponential Euler on a case where forward Euler is unstable at the step (ieee9 at
+// f_s = 50 Hz: stable below 3.7 ms, run at 5 ms): lanes never interact, so the answer, the
+// counts and the binding sample are bit-identical for any thread count and block size.
+TEST(Bisect, ExpEulerResultIndependentOfThreadsAndBatchSize) {
+  ProblemOptions o;
+  o.case_name = "ieee9";
+  o.settings = {{"f_s", 50.0}};
+  o.horizon = 10.0;
+  o.scenarios = 60;
+  o.seed = 11;
+  o.integrator = Integrator::kExpEuler;
+  Problem pb = make_problem(o);
+  ASSERT_FALSE(pb.stability.stable);
+  BisectOptions bo;
+  std::vector<BisectSummary> runs;
+  for (int threads : {1, 2}) {
+    for (int batch : {1, 7, 64}) {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+      pb.check.euler.batch_size = batch;
+      const auto checker = pb.make_checker();
+      runs.push_back(bisect(*checker, pb.Q, bo));
+    }
+  }
+  ASSERT_EQ(runs[0].status, BisectStatus::kOk);
+  for (const auto& r : runs) {
+    EXPECT_EQ(r.mu_star, runs[0].mu_star);
+    EXPECT_EQ(r.critical_scenario, runs[0].critical_scenario);
+    EXPECT_EQ(r.simulations, runs[0].simulations);
+    EXPECT_EQ(r.scenario_steps, runs[0].scenario_steps);
+    EXPECT_EQ(r.critical_at_mu_star.decision.sample, runs[0].critical_at_mu_star.decision.sample);
+  }
+}
+
 TEST(Bisect, RiskCarriesSupportSizeOneAndConvexBoundAfterAudit) {
   const Problem pb = make("smib", 100.0, 100);
   const auto checker = pb.make_checker();
