@@ -87,7 +87,7 @@ IntegratorChoice choose_integrator(const sim::LureModel& model, const sim::Euler
   if (c.suggested_dt > 0.0) {
     char buf[48];
     std::snprintf(buf, sizeof buf, "%g", c.suggested_dt);
-    c.reason += std::string(" (--integrator exp-euler --dt ") + buf + " is)";
+    c.reason += std::string(" (it meets it at --dt ") + buf + ")";
   }
   return c;
 }

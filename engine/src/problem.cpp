@@ -214,7 +214,7 @@ Problem make_problem(const ProblemOptions& options) {
     std::ostringstream s;
     s.precision(3);
     s << "integrator auto: " << to_string(ch.integrator) << " at dt = " << pb.dt << " s, since " << ch.reason;
-    s << " (--integrator chooses another)";
+    s << "; --integrator chooses another";
     pb.notes.push_back(s.str());
   }
   if (pb.options.integrator == Integrator::kEuler && pb.stability.stable &&
