@@ -6,9 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#include "nadir/engine/error.hpp"
-#include "nadir/sim/error.hpp"
-#include "nadir/stl/error.hpp"
+#include "nadir/core/error.hpp"
 
 namespace nadir::app {
 
@@ -18,18 +16,10 @@ int run_guarded(const std::function<int()>& run) {
   } catch (const CLI::Error& e) {
     std::cerr << "nadir: usage error: " << e.what() << "\n";
     return kExitUsage;
-  } catch (const sim::InputError& e) {
-    std::cerr << "nadir: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const stl::InputError& e) {
-    std::cerr << "nadir: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const engine::OptionError& e) {
-    std::cerr << "nadir: usage error: " << e.what() << "\n";
-    return kExitUsage;
-  } catch (const engine::InputError& e) {
-    std::cerr << "nadir: error: " << e.what() << "\n";
-    return kExitBadInput;
+  } catch (const core::InputError& e) {  // every library's bad input (nadir/core/error.hpp)
+    const bool usage = e.kind() == core::InputError::Kind::kUsage;
+    std::cerr << (usage ? "nadir: usage error: " : "nadir: error: ") << e.what() << "\n";
+    return usage ? kExitUsage : kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "nadir: internal error: " << e.what() << "\n";
     return kExitInternal;

@@ -10,7 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "nadir/engine/error.hpp"
+#include "nadir/core/error.hpp"
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/output_file.hpp"
 #include "nadir/stl/error.hpp"
@@ -68,22 +68,13 @@ int with_json_on_error(const char* command, const std::string& json_path, const 
   };
   try {
     return run();
-  } catch (const sim::OutputPathError&) {
-    throw;  // the path itself is refused: write nothing there
   } catch (const CLI::Error& e) {
     write("usage_error", e.what());
     throw;
-  } catch (const sim::InputError& e) {
-    write("bad_input", e.what());
-    throw;
-  } catch (const stl::InputError& e) {
-    write("bad_input", e.what());
-    throw;
-  } catch (const engine::OptionError& e) {
-    write("usage_error", e.what());
-    throw;
-  } catch (const engine::InputError& e) {
-    write("bad_input", e.what());
+  } catch (const core::InputError& e) {  // every library's bad input (nadir/core/error.hpp)
+    using Kind = core::InputError::Kind;
+    // A refused output path gets nothing written into it, not even this report.
+    if (e.kind() != Kind::kOutputPath) write(e.kind() == Kind::kUsage ? "usage_error" : "bad_input", e.what());
     throw;
   } catch (const std::exception& e) {
     write("internal_error", e.what());

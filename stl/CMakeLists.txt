@@ -4,6 +4,7 @@ file(GLOB NADIR_STL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.
 add_library(nadir_stl ${NADIR_STL_SOURCES})
 add_library(nadir::stl ALIAS nadir_stl)
 target_include_directories(nadir_stl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(nadir_stl PUBLIC nadir::core)  # the error type; core is standard C++ only
 
 # The preset spec files are compiled in (a generated header of raw string literals), so an
 # installed binary never needs the source tree. `uk` first: it is the default.

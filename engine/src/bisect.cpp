@@ -39,33 +39,27 @@ Refinement refinement_from_string(std::string_view text) {
 }
 
 void BisectOptions::validate_options(long Q) const {
-  auto fail = [](const std::string& what) { throw InputError(what); };
-  if (Q < 1) fail("Q = " + std::to_string(Q) + ": at least one scenario is needed (--scenarios 1000)");
+  using std::to_string;
+  require(Q >= 1, "Q", to_string(Q), "at least one scenario is needed", "--scenarios 1000");
   detail::validate_grid("BisectOptions", mu_max, tol);
-  if (!(beta > 0.0 && beta < 1.0))
-    fail("beta = " + std::to_string(beta) + ": must lie in (0, 1) (default 0.05: 95 % confidence)");
-  if (discard < 0 || discard >= Q)
-    fail("discard = " + std::to_string(discard) + ": must be in 0 … Q−1 = " + std::to_string(Q - 1));
-  if (curve >= Q)
-    fail("curve = " + std::to_string(curve) + ": must be below Q = " + std::to_string(Q));
+  require(beta > 0.0 && beta < 1.0, "beta", to_string(beta), "must lie in (0, 1)", "default 0.05: 95 % confidence");
+  require(discard >= 0 && discard < Q, "discard", to_string(discard), "must be in 0 … Q−1 = " + to_string(Q - 1));
+  require(curve < Q, "curve", to_string(curve), "must be below Q = " + to_string(Q));
   // Each curve point inverts a binomial tail (eps_discard) and the audit simulates every point on
   // each of the r + 1 critical scenarios: bounded, so that a typo cannot start a run of days.
-  if (curve < -1 || curve > kMaxCurve)
-    throw OptionError("BisectOptions.curve = " + std::to_string(curve) + ": must lie in 0 … " +
-                      std::to_string(kMaxCurve) + " (−1: no curve)");
-  if (audit_points < 0 || audit_points > kMaxAuditPoints)
-    throw OptionError("BisectOptions.audit_points = " + std::to_string(audit_points) + ": must lie in 0 … " +
-                      std::to_string(kMaxAuditPoints) + " (default 50)");
-  if (static_cast<double>(discard + 1) * audit_points > kMaxAuditSimulations)
-    throw OptionError("BisectOptions.audit_points = " + std::to_string(audit_points) + " with discard = " +
-                      std::to_string(discard) + ": the audit would run (discard + 1) × audit_points = " +
-                      std::to_string((discard + 1LL) * audit_points) + " simulations, more than " +
-                      std::to_string(kMaxAuditSimulations) + "; use fewer audit points");
-  if (validate < 0) fail("validate = " + std::to_string(validate) + ": must be ≥ 0");
-  if (round_size < 1) fail("round_size = " + std::to_string(round_size) + ": must be ≥ 1");
-  if (refine_lanes < 8 || refine_lanes > 256)
-    throw OptionError("BisectOptions.refine_lanes = " + std::to_string(refine_lanes) +
-                      ": must lie in 8 … 256 (lanes a refinement level fills; default 16)");
+  require<OptionError>(curve >= -1 && curve <= kMaxCurve, "BisectOptions.curve", to_string(curve),
+                       "must lie in 0 … " + to_string(kMaxCurve), "−1: no curve");
+  require<OptionError>(audit_points >= 0 && audit_points <= kMaxAuditPoints, "BisectOptions.audit_points",
+                       to_string(audit_points), "must lie in 0 … " + to_string(kMaxAuditPoints), "default 50");
+  require<OptionError>(!(static_cast<double>(discard + 1) * audit_points > kMaxAuditSimulations),
+                       "BisectOptions.audit_points", to_string(audit_points) + " with discard = " + to_string(discard),
+                       "the audit would run (discard + 1) × audit_points = " +
+                           to_string((discard + 1LL) * audit_points) + " simulations, more than " +
+                           to_string(kMaxAuditSimulations) + "; use fewer audit points");
+  require(validate >= 0, "validate", to_string(validate), "must be ≥ 0");
+  require(round_size >= 1, "round_size", to_string(round_size), "must be ≥ 1");
+  require<OptionError>(refine_lanes >= 8 && refine_lanes <= 256, "BisectOptions.refine_lanes", to_string(refine_lanes),
+                       "must lie in 8 … 256", "lanes a refinement level fills; default 16");
   // --all keeps T(i) for every scenario (and each refinement): 24 bytes per scenario.
   if (naive) require_memory(24.0 * static_cast<double>(Q), "every scenario's threshold (--all) for Q = " + std::to_string(Q));
 }

@@ -7,6 +7,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "nadir/core/format.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/worst.hpp"
 #include "nadir/sim/impulse.hpp"
@@ -32,18 +33,17 @@ const char* to_string(CertificateStatus status) {
 }
 
 void CertificateOptions::validate() const {
-  auto fail = [](const std::string& field, double v, const std::string& rule) {
-    std::ostringstream s;
-    s << "CertificateOptions." << field << " = " << v << ": " << rule;
-    throw InputError(s.str());
+  // Values as an ostream prints them (6 significant digits).
+  auto req = [](bool ok, const char* field, double v, const char* rule) {
+    require(ok, std::string("CertificateOptions.") + field, core::significant(v), rule);
   };
-  if (!(zbar_max >= 0.0) || !std::isfinite(zbar_max)) fail("zbar_max", zbar_max, "must be ≥ 0 rad (0 = the spec's zbar)");
-  if (zbar_grid < 1) fail("zbar_grid", zbar_grid, "needs at least one grid point (e.g. 32)");
-  if (zbar_refine < 0) fail("zbar_refine", zbar_refine, "must be ≥ 0 (0 = grid only)");
-  if (!(mu_max > 0.0) || !std::isfinite(mu_max)) fail("mu_max", mu_max, "the search cap must be a positive number of p.u.");
-  if (!(rel_tol > 0.0 && rel_tol < 1e-2)) fail("rel_tol", rel_tol, "must lie in (0, 0.01), e.g. 1e-12");
-  if (checkpoints < 1) fail("checkpoints", checkpoints, "must be ≥ 1 (e.g. 2048)");
-  if (!(safety >= 0.0 && safety < 1e-3)) fail("safety", safety, "must lie in [0, 1e-3), e.g. 1e-9");
+  req(zbar_max >= 0.0 && std::isfinite(zbar_max), "zbar_max", zbar_max, "must be ≥ 0 rad (0 = the spec's zbar)");
+  req(zbar_grid >= 1, "zbar_grid", zbar_grid, "needs at least one grid point (e.g. 32)");
+  req(zbar_refine >= 0, "zbar_refine", zbar_refine, "must be ≥ 0 (0 = grid only)");
+  req(mu_max > 0.0 && std::isfinite(mu_max), "mu_max", mu_max, "the search cap must be a positive number of p.u.");
+  req(rel_tol > 0.0 && rel_tol < 1e-2, "rel_tol", rel_tol, "must lie in (0, 0.01), e.g. 1e-12");
+  req(checkpoints >= 1, "checkpoints", checkpoints, "must be ≥ 1 (e.g. 2048)");
+  req(safety >= 0.0 && safety < 1e-3, "safety", safety, "must lie in [0, 1e-3), e.g. 1e-9");
 }
 
 namespace {

@@ -47,13 +47,11 @@ std::unique_ptr<sim::LaneSimulator> make_lane_simulator(const sim::LureModel& mo
 }
 
 void CheckOptions::validate() const {
-  if (!std::isfinite(eps))
-    throw InputError("check option eps = " + std::to_string(eps) +
-                     ": the robustness margin must be finite (e.g. --eps 0)");
-  if (hold_steps < 1)
-    throw InputError("check option hold_steps = " + std::to_string(hold_steps) + ": must be ≥ 1");
-  if (integrator == Integrator::kAuto)
-    throw InputError("check option integrator = auto: resolve it per case first (make_problem does)");
+  require(std::isfinite(eps), "check option eps", std::to_string(eps), "the robustness margin must be finite",
+          "e.g. --eps 0");
+  require(hold_steps >= 1, "check option hold_steps", std::to_string(hold_steps), "must be ≥ 1");
+  require(integrator != Integrator::kAuto, "check option integrator", "auto",
+          "resolve it per case first (make_problem does)");
   euler.validate();
   cvode.validate();
 }

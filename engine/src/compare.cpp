@@ -50,38 +50,33 @@ const char* to_string(CompareStatus status) {
   return "?";
 }
 
-namespace {
-
-[[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& rule) {
-  throw InputError("compare option " + field + " = " + value + ": " + rule);
-}
-
-}  // namespace
-
 void CompareOptions::validate() const {
+  auto req = [](bool ok, const char* field, const std::string& value, const std::string& rule) {
+    require(ok, std::string("compare option ") + field, value, rule);
+  };
   for (double dt : dt_list)
-    if (!(dt > 0.0) || !std::isfinite(dt)) fail("dt_list", num(dt), "every Δt must be a positive number of seconds");
+    req(dt > 0.0 && std::isfinite(dt), "dt_list", num(dt), "every Δt must be a positive number of seconds");
   {
     std::vector<double> s = dt_list;
     std::sort(s.begin(), s.end());
     for (std::size_t i = 1; i < s.size(); ++i)
-      if (std::fabs(s[i] - s[i - 1]) <= 1e-12 * s[i]) fail("dt_list", num(s[i]), "appears twice; list each Δt once");
+      req(!(std::fabs(s[i] - s[i - 1]) <= 1e-12 * s[i]), "dt_list", num(s[i]), "appears twice; list each Δt once");
   }
-  if (hold < 0.0 || !std::isfinite(hold)) fail("hold", num(hold), "must be > 0 seconds (0 = the largest Δt)");
-  if (rtol_list.empty()) fail("rtol_list", "(empty)", "give at least one CVODE tolerance, e.g. 1e-6,1e-8,1e-10");
+  req(hold >= 0.0 && std::isfinite(hold), "hold", num(hold), "must be > 0 seconds (0 = the largest Δt)");
+  req(!rtol_list.empty(), "rtol_list", "(empty)", "give at least one CVODE tolerance, e.g. 1e-6,1e-8,1e-10");
   for (double r : rtol_list)
-    if (!(r >= 1e-14 && r <= 1e-2)) fail("rtol_list", num(r), "every rtol must lie in 1e-14 … 1e-2 (CVODE's range)");
-  if (!(atol_at_tightest > 0.0) || !std::isfinite(atol_at_tightest))
-    fail("atol", num(atol_at_tightest), "must be > 0 (the state starts at 0), default 1e-12");
-  if (mu < 0.0 || !std::isfinite(mu)) fail("mu", num(mu), "must be ≥ 0 p.u. (0 = the CVODE μ*_Q)");
-  if (!(within > 0.0 && within < 1.0)) fail("within", num(within), "must lie in (0, 1), e.g. 0.01 for 1 %");
+    req(r >= 1e-14 && r <= 1e-2, "rtol_list", num(r), "every rtol must lie in 1e-14 … 1e-2 (CVODE's range)");
+  req(atol_at_tightest > 0.0 && std::isfinite(atol_at_tightest), "atol", num(atol_at_tightest),
+      "must be > 0 (the state starts at 0), default 1e-12");
+  req(mu >= 0.0 && std::isfinite(mu), "mu", num(mu), "must be ≥ 0 p.u. (0 = the CVODE μ*_Q)");
+  req(within > 0.0 && within < 1.0, "within", num(within), "must lie in (0, 1), e.g. 0.01 for 1 %");
   detail::validate_grid("CompareOptions", mu_max, tol);
-  if (integrators.empty()) fail("integrators", "(empty)", "study at least one of euler, exp-euler");
+  req(!integrators.empty(), "integrators", "(empty)", "study at least one of euler, exp-euler");
   for (std::size_t i = 0; i < integrators.size(); ++i) {
-    if (!is_fixed_step(integrators[i]))
-      fail("integrators", to_string(integrators[i]), "CVODE is always the reference; list euler and/or exp-euler");
+    req(is_fixed_step(integrators[i]), "integrators", to_string(integrators[i]),
+        "CVODE is always the reference; list euler and/or exp-euler");
     for (std::size_t j = 0; j < i; ++j)
-      if (integrators[j] == integrators[i]) fail("integrators", to_string(integrators[i]), "appears twice");
+      req(integrators[j] != integrators[i], "integrators", to_string(integrators[i]), "appears twice");
   }
 }
 

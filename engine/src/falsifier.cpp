@@ -6,6 +6,7 @@
 #include <random>
 #include <sstream>
 
+#include "nadir/core/format.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/worst.hpp"
 #include "nadir/sim/impulse.hpp"
@@ -14,18 +15,18 @@
 namespace nadir::engine {
 
 void FalsifierOptions::validate() const {
-  auto fail = [](const std::string& field, double v, const std::string& rule) {
-    std::ostringstream s;
-    s << "FalsifierOptions." << field << " = " << v << ": " << rule;
-    throw InputError(s.str());
+  // Values as an ostream prints them (6 significant digits).
+  auto req = [](bool ok, const char* field, double v, const char* rule) {
+    require(ok, std::string("FalsifierOptions.") + field, core::significant(v), rule);
   };
-  if (budget < 70) fail("budget", static_cast<double>(budget), "needs at least 70 simulations (58 are kept for the final bracket and verdict; e.g. --budget 300)");
-  if (starts < 1) fail("starts", starts, "needs at least one sign-pattern start");
-  if (adjoint_iterations < 0) fail("adjoint_iterations", adjoint_iterations, "must be ≥ 0");
-  if (population < 1 || population > 256) fail("population", population, "must lie in 1 … 256");
-  if (!(mu_max > 0.0) || !std::isfinite(mu_max)) fail("mu_max", mu_max, "must be a positive number of p.u.");
-  if (!(rel_tol > 0.0 && rel_tol < 0.1)) fail("rel_tol", rel_tol, "must lie in (0, 0.1), e.g. 1e-7");
-  if (target_mu && !(*target_mu >= 0.0)) fail("target_mu", *target_mu, "must be ≥ 0");
+  req(budget >= 70, "budget", static_cast<double>(budget),
+      "needs at least 70 simulations (58 are kept for the final bracket and verdict; e.g. --budget 300)");
+  req(starts >= 1, "starts", starts, "needs at least one sign-pattern start");
+  req(adjoint_iterations >= 0, "adjoint_iterations", adjoint_iterations, "must be ≥ 0");
+  req(population >= 1 && population <= 256, "population", population, "must lie in 1 … 256");
+  req(mu_max > 0.0 && std::isfinite(mu_max), "mu_max", mu_max, "must be a positive number of p.u.");
+  req(rel_tol > 0.0 && rel_tol < 0.1, "rel_tol", rel_tol, "must lie in (0, 0.1), e.g. 1e-7");
+  req(!target_mu || *target_mu >= 0.0, "target_mu", target_mu ? *target_mu : 0.0, "must be ≥ 0");
 }
 
 VectorScenarios::VectorScenarios(int channels, long steps, std::vector<double> data)

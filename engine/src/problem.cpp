@@ -21,26 +21,23 @@
 namespace nadir::engine {
 
 void ProblemOptions::validate() const {
-  auto fail = [](const std::string& field, const std::string& value, const std::string& rule) {
-    throw InputError("option " + field + " = " + value + ": " + rule);
-  };
-  if (dt < 0.0 || !std::isfinite(dt)) fail("dt", std::to_string(dt), "must be > 0 seconds (0 = the case's step)");
-  if (horizon < 0.0 || !std::isfinite(horizon))
-    fail("horizon", std::to_string(horizon), "must be > 0 seconds (0 = the spec's horizon)");
-  if (hold < 0.0 || !std::isfinite(hold)) fail("hold", std::to_string(hold), "must be > 0 seconds (0 = Δt)");
-  if (zbar && !(*zbar > 0.0)) fail("zbar", std::to_string(*zbar), "the line-angle limit must be > 0 rad");
-  if (!std::isfinite(eps)) fail("eps", std::to_string(eps), "must be finite");
-  if (!(rtol > 0.0) || !(atol > 0.0))
-    fail("rtol/atol", std::to_string(rtol) + "/" + std::to_string(atol), "CVODE tolerances must be > 0");
-  if (batch_size < 1 || batch_size > 4096) fail("batch", std::to_string(batch_size), "must be in 1 … 4096");
+  using std::to_string;
+  require(dt >= 0.0 && std::isfinite(dt), "option dt", to_string(dt), "must be > 0 seconds (0 = the case's step)");
+  require(horizon >= 0.0 && std::isfinite(horizon), "option horizon", to_string(horizon),
+          "must be > 0 seconds (0 = the spec's horizon)");
+  require(hold >= 0.0 && std::isfinite(hold), "option hold", to_string(hold), "must be > 0 seconds (0 = Δt)");
+  require(!zbar || *zbar > 0.0, "option zbar", zbar ? to_string(*zbar) : "", "the line-angle limit must be > 0 rad");
+  require(std::isfinite(eps), "option eps", to_string(eps), "must be finite");
+  require(rtol > 0.0 && atol > 0.0, "option rtol/atol", to_string(rtol) + "/" + to_string(atol),
+          "CVODE tolerances must be > 0");
+  require(batch_size >= 1 && batch_size <= 4096, "option batch", to_string(batch_size), "must be in 1 … 4096");
   const bool sampled = scenario_kind == ScenarioKind::kRandom ||
                        (scenario_kind == ScenarioKind::kProfile && profile == "scenario2");
-  if (sampled && scenarios < 1)
-    fail("scenarios", std::to_string(scenarios), "at least one scenario (Q ≥ 1)");
-  if (scenario_kind == ScenarioKind::kProfile && profile.empty())
-    fail("profile", "''", "a profile name (step, scenario1, scenario2) or a profile file is needed");
-  if (scenario_kind == ScenarioKind::kFile && scenarios_file.empty())
-    fail("scenarios-file", "''", "a file name is needed");
+  require(!sampled || scenarios >= 1, "option scenarios", to_string(scenarios), "at least one scenario (Q ≥ 1)");
+  require(scenario_kind != ScenarioKind::kProfile || !profile.empty(), "option profile", "''",
+          "a profile name (step, scenario1, scenario2) or a profile file is needed");
+  require(scenario_kind != ScenarioKind::kFile || !scenarios_file.empty(), "option scenarios-file", "''",
+          "a file name is needed");
 }
 
 std::vector<std::string> Problem::signal_names() {

@@ -208,16 +208,13 @@ double solve_logit(F&& eval, double u0) {
 }
 
 void check_beta(double beta) {
-  if (!(beta > 0.0 && beta < 1.0))
-    throw InputError("beta = " + fmt(beta) + ": must lie in (0, 1) (the bound holds with "
-                     "confidence 1 − beta); hint: 0.05 for 95 % confidence");
+  require(beta > 0.0 && beta < 1.0, "beta", fmt(beta),
+          "must lie in (0, 1) (the bound holds with confidence 1 − beta); hint: 0.05 for 95 % confidence");
 }
 
 void check_q(long q) {
-  if (q < 1)
-    throw InputError("Q = " + std::to_string(q) + ": the number of scenarios must be ≥ 1");
-  if (static_cast<double>(q) >= kMaxQ)
-    throw InputError("Q = " + std::to_string(q) + ": must be < 2^53");
+  require(q >= 1, "Q", std::to_string(q), "the number of scenarios must be ≥ 1");
+  require(static_cast<double>(q) < kMaxQ, "Q", std::to_string(q), "must be < 2^53");
 }
 
 void check_target(double target) {

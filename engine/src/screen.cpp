@@ -30,11 +30,7 @@ namespace {
 bool is_input_error(const std::exception_ptr& e) {
   try {
     std::rethrow_exception(e);
-  } catch (const sim::InputError&) {
-    return true;
-  } catch (const stl::InputError&) {
-    return true;
-  } catch (const InputError&) {
+  } catch (const core::InputError&) {  // every library's bad input
     return true;
   } catch (...) {
     return false;

@@ -10,8 +10,7 @@
 namespace nadir::engine {
 
 void Shard::validate() const {
-  if (count < 1)
-    throw InputError("shard count N = " + std::to_string(count) + ": must be at least 1 (--shard I/N, 0 ≤ I < N)");
+  require(count >= 1, "shard count N", std::to_string(count), "must be at least 1", "--shard I/N, 0 ≤ I < N");
   if (index < 0 || index >= count)
     throw InputError("shard index I = " + std::to_string(index) + " is out of range for N = " +
                      std::to_string(count) + ": I must be in 0 … " + std::to_string(count - 1) +

@@ -24,9 +24,8 @@ std::string num(double x) {
 }  // namespace
 
 void ExpEulerOptions::validate() const {
-  if (max_states < 1 || max_states > 20000)
-    throw InputError("exp-euler option max_states = " + std::to_string(max_states) +
-                     ": must be in 1 … 20000 (dense nx × nx matrices; 2000 is the default)");
+  require(max_states >= 1 && max_states <= 20000, "exp-euler option max_states", std::to_string(max_states),
+          "must be in 1 … 20000", "dense nx × nx matrices; 2000 is the default");
 }
 
 ExpEulerMatrices exp_euler_matrices(const LureModel& model, double dt, const ExpEulerOptions& options) {

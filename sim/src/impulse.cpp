@@ -11,17 +11,15 @@
 namespace nadir::sim {
 
 void ImpulseOptions::validate(const LureModel& model) const {
-  if (!(dt > 0.0) || !std::isfinite(dt))
-    throw InputError("ImpulseOptions.dt = " + std::to_string(dt) + ": the Euler step must be > 0 s");
-  if (hold_steps < 1)
-    throw InputError("ImpulseOptions.hold_steps = " + std::to_string(hold_steps) +
-                     ": the hold must be at least one step (1 = w changes every step)");
+  using std::to_string;
+  require(dt > 0.0 && std::isfinite(dt), "ImpulseOptions.dt", to_string(dt), "the Euler step must be > 0 s");
+  require(hold_steps >= 1, "ImpulseOptions.hold_steps", to_string(hold_steps),
+          "the hold must be at least one step (1 = w changes every step)");
   for (int c : channels)
     if (c < 0 || c >= model.channels())
-      throw InputError("ImpulseOptions.channels: channel " + std::to_string(c) + " is not in 0 … " +
-                       std::to_string(model.channels() - 1));
-  if (max_checkpoints < 1)
-    throw InputError("ImpulseOptions.max_checkpoints = " + std::to_string(max_checkpoints) + ": must be ≥ 1");
+      throw InputError("ImpulseOptions.channels: channel " + to_string(c) + " is not in 0 … " +
+                       to_string(model.channels() - 1));
+  require(max_checkpoints >= 1, "ImpulseOptions.max_checkpoints", to_string(max_checkpoints), "must be ≥ 1");
   if (exponential && (exponential->dt != dt || exponential->Phi.rows() != model.nx))
     throw InputError("ImpulseOptions.exponential: the exp-euler matrices are for dt = " +
                      std::to_string(exponential->dt) + " s and " + std::to_string(exponential->Phi.rows()) +

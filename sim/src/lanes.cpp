@@ -29,21 +29,15 @@ const char* to_string(LaneEnd end) {
 }
 
 void EulerOptions::validate() const {
-  auto fail = [](const std::string& field, const std::string& value, const std::string& rule,
-                 const std::string& hint) {
-    throw InputError("simulator option " + field + " = " + value + ": " + rule + " (" + hint + ")");
-  };
-  if (!(dt > 0.0) || !std::isfinite(dt))
-    fail("dt", std::to_string(dt), "must be a positive finite step in seconds",
-         "use the case's recommended step, e.g. --dt 0.005 for ieee9");
-  if (steps < 1)
-    fail("steps", std::to_string(steps), "must be at least 1", "the horizon must cover one step");
-  if (batch_size < 1 || batch_size > 4096)
-    fail("batch_size", std::to_string(batch_size), "must be in 1 … 4096", "64 is a good default");
-  if (check_interval < 1)
-    fail("check_interval", std::to_string(check_interval), "must be ≥ 1", "8 is the default");
-  if (chunk_steps < 1)
-    fail("chunk_steps", std::to_string(chunk_steps), "must be ≥ 1", "32 is the default");
+  using std::to_string;
+  const std::string f = "simulator option ";
+  require(dt > 0.0 && std::isfinite(dt), f + "dt", to_string(dt), "must be a positive finite step in seconds",
+          "use the case's recommended step, e.g. --dt 0.005 for ieee9");
+  require(steps >= 1, f + "steps", to_string(steps), "must be at least 1", "the horizon must cover one step");
+  require(batch_size >= 1 && batch_size <= 4096, f + "batch_size", to_string(batch_size), "must be in 1 … 4096",
+          "64 is a good default");
+  require(check_interval >= 1, f + "check_interval", to_string(check_interval), "must be ≥ 1", "8 is the default");
+  require(chunk_steps >= 1, f + "chunk_steps", to_string(chunk_steps), "must be ≥ 1", "32 is the default");
 }
 
 struct LaneSimulator::Outputs {

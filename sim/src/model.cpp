@@ -328,18 +328,15 @@ std::optional<VoltageSource> voltage_source_from_string(std::string_view s) {
 }
 
 void ModelOptions::validate() const {
-  if (!(pf_tolerance > 0.0) || !std::isfinite(pf_tolerance))
-    throw InputError("ModelOptions.pf_tolerance = " + num(pf_tolerance) +
-                     ": must be a positive number (pu); the default is 1e-11");
-  if (pf_max_iterations < 1)
-    throw InputError("ModelOptions.pf_max_iterations = " + std::to_string(pf_max_iterations) +
-                     ": must be at least 1; the default is 30");
-  if (!(eq_tolerance > 0.0) || !std::isfinite(eq_tolerance))
-    throw InputError("ModelOptions.eq_tolerance = " + num(eq_tolerance) +
-                     ": must be a positive number; the default is 1e-12");
-  if (eq_max_iterations < 1)
-    throw InputError("ModelOptions.eq_max_iterations = " + std::to_string(eq_max_iterations) +
-                     ": must be at least 1; the default is 50");
+  using std::to_string;
+  require(pf_tolerance > 0.0 && std::isfinite(pf_tolerance), "ModelOptions.pf_tolerance", num(pf_tolerance),
+          "must be a positive number (pu); the default is 1e-11");
+  require(pf_max_iterations >= 1, "ModelOptions.pf_max_iterations", to_string(pf_max_iterations),
+          "must be at least 1; the default is 30");
+  require(eq_tolerance > 0.0 && std::isfinite(eq_tolerance), "ModelOptions.eq_tolerance", num(eq_tolerance),
+          "must be a positive number; the default is 1e-12");
+  require(eq_max_iterations >= 1, "ModelOptions.eq_max_iterations", to_string(eq_max_iterations),
+          "must be at least 1; the default is 50");
 }
 
 namespace {

@@ -31,21 +31,17 @@ std::map<int, int> bus_index(const Case& c) {
 }  // namespace
 
 void PowerFlowOptions::validate() const {
-  if (!(tolerance > 0.0) || !std::isfinite(tolerance))
-    throw InputError("power flow option tolerance = " + num(tolerance) +
-                     ": must be a positive number (pu), e.g. 1e-11");
-  if (max_iterations < 1)
-    throw InputError("power flow option max_iterations = " + std::to_string(max_iterations) +
-                     ": must be at least 1, e.g. 30");
+  require(tolerance > 0.0 && std::isfinite(tolerance), "power flow option tolerance", num(tolerance),
+          "must be a positive number (pu), e.g. 1e-11");
+  require(max_iterations >= 1, "power flow option max_iterations", std::to_string(max_iterations),
+          "must be at least 1, e.g. 30");
 }
 
 void EquilibriumOptions::validate() const {
-  if (!(tolerance > 0.0) || !std::isfinite(tolerance))
-    throw InputError("equilibrium option tolerance = " + num(tolerance) +
-                     ": must be a positive number (pu), e.g. 1e-12");
-  if (max_iterations < 1)
-    throw InputError("equilibrium option max_iterations = " + std::to_string(max_iterations) +
-                     ": must be at least 1, e.g. 50");
+  require(tolerance > 0.0 && std::isfinite(tolerance), "equilibrium option tolerance", num(tolerance),
+          "must be a positive number (pu), e.g. 1e-12");
+  require(max_iterations >= 1, "equilibrium option max_iterations", std::to_string(max_iterations),
+          "must be at least 1, e.g. 50");
 }
 
 Eigen::MatrixXcd admittance_matrix(const Case& c) {

@@ -579,25 +579,17 @@ double scenario_uniform(std::uint64_t seed, std::uint64_t i, std::uint64_t j, st
 }
 
 void RandomScenarioOptions::validate() const {
-  if (channels < 1)
-    throw InputError("RandomScenarioOptions.channels = " + std::to_string(channels) +
-                     ": must be ≥ 1 (m + n of the case)");
-  if (steps < 1)
-    throw InputError("RandomScenarioOptions.steps = " + std::to_string(steps) +
-                     ": must be ≥ 1; hint: N = horizon / dt");
-  if (hold_steps < 1)
-    throw InputError("RandomScenarioOptions.hold_steps = " + std::to_string(hold_steps) +
-                     ": must be ≥ 1; hint: hold_steps = hold / dt, see hold_steps_from_seconds");
-  if (channels > kMaxChannels)
-    throw InputError("RandomScenarioOptions.channels = " + std::to_string(channels) +
-                     ": the generator supports at most 2^25 channels (docs/scenarios.md)");
-  if ((steps - 1) / hold_steps >= kMaxIntervals)
-    throw InputError("RandomScenarioOptions.steps = " + std::to_string(steps) + " with hold_steps = " +
-                     std::to_string(hold_steps) +
-                     ": more than 2^32 hold intervals; hint: a shorter horizon or a longer hold");
-  if (stream > 0xFFu)
-    throw InputError("RandomScenarioOptions.stream = " + std::to_string(stream) +
-                     ": must be < 256 (8 bits of counter word 1, docs/scenarios.md)");
+  using std::to_string;
+  const std::string f = "RandomScenarioOptions.";
+  require(channels >= 1, f + "channels", to_string(channels), "must be ≥ 1 (m + n of the case)");
+  require(steps >= 1, f + "steps", to_string(steps), "must be ≥ 1; hint: N = horizon / dt");
+  require(hold_steps >= 1, f + "hold_steps", to_string(hold_steps),
+          "must be ≥ 1; hint: hold_steps = hold / dt, see hold_steps_from_seconds");
+  require(channels <= kMaxChannels, f + "channels", to_string(channels),
+          "the generator supports at most 2^25 channels (docs/scenarios.md)");
+  require((steps - 1) / hold_steps < kMaxIntervals, f + "steps", to_string(steps) + " with hold_steps = " + to_string(hold_steps),
+          "more than 2^32 hold intervals; hint: a shorter horizon or a longer hold");
+  require(stream <= 0xFFu, f + "stream", to_string(stream), "must be < 256 (8 bits of counter word 1, docs/scenarios.md)");
   validate_active(active_channels, channels, "RandomScenarioOptions");
 }
 
@@ -610,41 +602,31 @@ std::unique_ptr<ScenarioSource> make_random_scenarios(const RandomScenarioOption
 }
 
 void ProfileOptions::validate() const {
-  auto bad = [](const std::string& field, double v, const std::string& rule) {
-    return InputError("ProfileOptions." + field + " = " + fmt(v) + ": " + rule);
-  };
-  if (!(dt > 0.0) || !std::isfinite(dt)) throw bad("dt", dt, "must be a finite time step > 0 s");
-  if (steps < 1)
-    throw InputError("ProfileOptions.steps = " + std::to_string(steps) +
-                     ": must be ≥ 1; hint: N = horizon / dt");
-  if (channels < 1)
-    throw InputError("ProfileOptions.channels = " + std::to_string(channels) +
-                     ": must be ≥ 1 (m + n of the case)");
+  const std::string f = "ProfileOptions.";
+  require(dt > 0.0 && std::isfinite(dt), f + "dt", fmt(dt), "must be a finite time step > 0 s");
+  require(steps >= 1, f + "steps", std::to_string(steps), "must be ≥ 1; hint: N = horizon / dt");
+  require(channels >= 1, f + "channels", std::to_string(channels), "must be ≥ 1 (m + n of the case)");
   validate_active(active_channels, channels, "ProfileOptions");
-  if (!(stage1_s > 0.0) || !std::isfinite(stage1_s))
-    throw bad("stage1_s", stage1_s, "must be a finite time > 0 s (end of the first stage)");
-  if (!(stage2_s >= stage1_s) || !std::isfinite(stage2_s))
-    throw bad("stage2_s", stage2_s,
-              "must be finite and ≥ stage1_s = " + fmt(stage1_s) + " s (stages come in order)");
-  if (!(stage1_level >= 0.0 && stage1_level <= 1.0))
-    throw bad("stage1_level", stage1_level,
-              "must lie in [0, 1] (fraction of the loss left after stage 1)");
+  require(stage1_s > 0.0 && std::isfinite(stage1_s), f + "stage1_s", fmt(stage1_s),
+          "must be a finite time > 0 s (end of the first stage)");
+  require(stage2_s >= stage1_s && std::isfinite(stage2_s), f + "stage2_s", fmt(stage2_s),
+          "must be finite and ≥ stage1_s = " + fmt(stage1_s) + " s (stages come in order)");
+  require(stage1_level >= 0.0 && stage1_level <= 1.0, f + "stage1_level", fmt(stage1_level),
+          "must lie in [0, 1] (fraction of the loss left after stage 1)");
   if (recovery_s.empty())
     throw InputError("ProfileOptions.recovery_s is empty: give at least one recovery time (s)");
   for (std::size_t s = 0; s < recovery_s.size(); ++s) {
     const double t = recovery_s[s];
     const double prev = s ? recovery_s[s - 1] : 0.0;
-    if (!std::isfinite(t) || !(t > prev))
-      throw bad("recovery_s[" + std::to_string(s) + "]", t,
-                "recovery times must be finite, > 0 and strictly increasing");
+    require(std::isfinite(t) && t > prev, "ProfileOptions.recovery_s[" + std::to_string(s) + "]", fmt(t),
+            "recovery times must be finite, > 0 and strictly increasing");
   }
-  if (!std::isfinite(compensation_s) || !(compensation_s >= recovery_s.back()))
-    throw bad("compensation_s", compensation_s,
-              "must be finite and ≥ the last recovery time " + fmt(recovery_s.back()) +
-                  " s (the injection follows the recovery)");
-  if (!std::isfinite(compensation_end_s) || !(compensation_end_s > compensation_s))
-    throw bad("compensation_end_s", compensation_end_s,
-              "must be finite and > compensation_s = " + fmt(compensation_s) + " s");
+  require(std::isfinite(compensation_s) && compensation_s >= recovery_s.back(), f + "compensation_s",
+          fmt(compensation_s),
+          "must be finite and ≥ the last recovery time " + fmt(recovery_s.back()) +
+              " s (the injection follows the recovery)");
+  require(std::isfinite(compensation_end_s) && compensation_end_s > compensation_s, f + "compensation_end_s",
+          fmt(compensation_end_s), "must be finite and > compensation_s = " + fmt(compensation_s) + " s");
 }
 
 std::vector<std::string> profile_names() { return {"step", "scenario1", "scenario2"}; }

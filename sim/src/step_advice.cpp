@@ -158,15 +158,15 @@ void measure(SchemeStep& s, const LureModel& md, bool exponential, double dt_out
 }  // namespace
 
 void StepAdviceOptions::validate() const {
-  auto fail = [](const std::string& field, double v, const std::string& rule) {
-    throw InputError("step advice option " + field + " = " + num(v) + ": " + rule);
+  auto req = [](bool ok, const char* field, double v, const char* rule) {
+    require(ok, std::string("step advice option ") + field, num(v), rule);
   };
-  if (!(dt > 0.0) || !std::isfinite(dt)) fail("dt", dt, "must be a positive step in seconds, e.g. 0.005");
-  if (!(target > 0.0 && target <= 0.5)) fail("target", target, "must lie in (0, 0.5], e.g. 0.01 for 1 %");
-  if (!(horizon >= 10.0 * dt) || !std::isfinite(horizon)) fail("horizon", horizon, "must be at least 10·dt seconds");
-  if (!(probe_df > 0.0) || !std::isfinite(probe_df)) fail("probe_df", probe_df, "must be > 0 Hz, e.g. 0.5");
-  if (!(probe_z > 0.0) || !std::isfinite(probe_z)) fail("probe_z", probe_z, "must be > 0 rad, e.g. 0.3");
-  if (!(stiff_dt > 0.0) || !std::isfinite(stiff_dt)) fail("stiff_dt", stiff_dt, "must be > 0 s, e.g. 0.001");
+  req(dt > 0.0 && std::isfinite(dt), "dt", dt, "must be a positive step in seconds, e.g. 0.005");
+  req(target > 0.0 && target <= 0.5, "target", target, "must lie in (0, 0.5], e.g. 0.01 for 1 %");
+  req(horizon >= 10.0 * dt && std::isfinite(horizon), "horizon", horizon, "must be at least 10·dt seconds");
+  req(probe_df > 0.0 && std::isfinite(probe_df), "probe_df", probe_df, "must be > 0 Hz, e.g. 0.5");
+  req(probe_z > 0.0 && std::isfinite(probe_z), "probe_z", probe_z, "must be > 0 rad, e.g. 0.3");
+  req(stiff_dt > 0.0 && std::isfinite(stiff_dt), "stiff_dt", stiff_dt, "must be > 0 s, e.g. 0.001");
 }
 
 double nice_step_below(double x) {

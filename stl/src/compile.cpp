@@ -10,6 +10,7 @@
 #include <type_traits>
 #include <unordered_map>
 
+#include "nadir/core/format.hpp"
 #include "nadir/stl/error.hpp"
 #include "nadir/stl/program.hpp"
 #include "program_data.hpp"
@@ -29,12 +30,9 @@ EndMode end_mode_from_string(std::string_view text) {
 }
 
 void CompileOptions::validate() const {
-  if (!(dt > 0) || !std::isfinite(dt)) {
-    std::ostringstream os;
-    os << "CompileOptions.dt = " << dt
-       << ": the sample period must be a positive, finite number of seconds (e.g. --dt 0.005)";
-    throw InputError(os.str());
-  }
+  // The value as an ostream prints it (6 significant digits, core::significant).
+  require(dt > 0 && std::isfinite(dt), "CompileOptions.dt", core::significant(dt),
+          "the sample period must be a positive, finite number of seconds (e.g. --dt 0.005)");
 }
 
 namespace {

@@ -27,7 +27,7 @@ namespace nadir::sim {
 /// may then be written to it, not even an error report.
 class OutputPathError : public InputError {
  public:
-  using InputError::InputError;
+  explicit OutputPathError(const std::string& what) : InputError(what, Kind::kOutputPath) {}
 };
 
 enum class OutputKind {

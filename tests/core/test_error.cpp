@@ -1,0 +1,75 @@
+// The one error type (each library's InputError is a core::InputError, whose kind() says how the
+// caller reports it) and the one form of an option check (require).
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "nadir/core/error.hpp"
+#include "nadir/core/require.hpp"
+#include "nadir/engine/bisect.hpp"
+#include "nadir/engine/error.hpp"
+#include "nadir/sim/error.hpp"
+#include "nadir/sim/output_file.hpp"
+#include "nadir/stl/error.hpp"
+
+namespace {
+
+using namespace nadir;
+using Kind = core::InputError::Kind;
+
+// What a caller that catches only core::InputError sees: the message and the kind.
+template <class F>
+std::pair<std::string, Kind> caught(F thrower) {
+  try {
+    thrower();
+  } catch (const core::InputError& e) {
+    return {e.what(), e.kind()};
+  }
+  return {"not caught", Kind::kBadInput};
+}
+
+TEST(InputError, EveryLibrarysBadInputIsCaughtAsTheOneCoreType) {
+  EXPECT_EQ(caught([] { throw stl::InputError("s"); }), std::make_pair(std::string("s"), Kind::kBadInput));
+  EXPECT_EQ(caught([] { throw sim::InputError("m"); }), std::make_pair(std::string("m"), Kind::kBadInput));
+  EXPECT_EQ(caught([] { throw engine::InputError("e"); }), std::make_pair(std::string("e"), Kind::kBadInput));
+  EXPECT_EQ(caught([] { throw engine::OptionError("o"); }), std::make_pair(std::string("o"), Kind::kUsage));
+  EXPECT_EQ(caught([] { throw sim::OutputPathError("p"); }), std::make_pair(std::string("p"), Kind::kOutputPath));
+  // A library's own type still tells where the problem was found.
+  EXPECT_THROW(sim::require(false, "tol", "0", "must be > 0"), sim::InputError);
+  EXPECT_THROW(engine::require<engine::OptionError>(false, "tol", "0", "must be > 0"), engine::OptionError);
+}
+
+TEST(Require, MessageNamesFieldValueRuleAndHint) {
+  EXPECT_NO_THROW(core::require(true, "tol", "0", "must be > 0"));
+  try {
+    sim::require(false, "Euler option batch_size", "0", "must be in 1 … 4096", "64 is a good default");
+    FAIL() << "no throw";
+  } catch (const sim::InputError& e) {
+    EXPECT_STREQ(e.what(), "Euler option batch_size = 0: must be in 1 … 4096 (64 is a good default)");
+  }
+  EXPECT_EQ(core::requirement_message("option dt", "-1", "must be > 0 seconds"), "option dt = -1: must be > 0 seconds");
+}
+
+// The messages a converted validate() gives are the ones it gave before require() (the bad-input
+// catalogue pins those the CLI can reach; these two it cannot reach with every field).
+TEST(Require, BisectOptionsKeepTheirMessagesAndKinds) {
+  engine::BisectOptions o;
+  o.refine_lanes = 4;
+  try {
+    o.validate_options(10);
+    FAIL() << "no throw";
+  } catch (const engine::OptionError& e) {
+    EXPECT_STREQ(e.what(), "BisectOptions.refine_lanes = 4: must lie in 8 … 256 (lanes a refinement level fills; "
+                           "default 16)");
+  }
+  engine::BisectOptions q;
+  try {
+    q.validate_options(0);
+    FAIL() << "no throw";
+  } catch (const engine::InputError& e) {
+    EXPECT_EQ(e.kind(), Kind::kBadInput);
+    EXPECT_STREQ(e.what(), "Q = 0: at least one scenario is needed (--scenarios 1000)");
+  }
+}
+
+}  // namespace
