@@ -13,6 +13,33 @@
 
 namespace nadir::app {
 
+void add_screen_command_flags(CLI::App* cmd, ScreenFlags& f) {
+  add_problem_flags(cmd, f.problem, true);
+  add_bisect_flags(cmd, f.bisect, f.risk, "Also report μ* for every r = 0 … R discarded (column curve_mu_star)",
+                   "Check M fresh scenarios at μ* at every point (validation_* columns)");
+  cmd->add_flag("--all", f.all, "Compute every scenario's threshold at every point (naive; slower)");
+  cmd->add_flag("--quiet", f.quiet, "No human output");
+  cmd->add_option("--json", f.json, "Write the table and the configuration as JSON to PATH, or - for stdout");
+  cmd->add_option("--write-scenarios", f.write_scenarios,
+                  "Write the Q scenarios shared by every point (.npy float64 (Q,N,m+n), otherwise CSV)");
+  // Screen flags.
+  cmd->add_option("--vary", f.vary,
+                  "NAME=LO:HI:COUNT: screen a parameter (case setting or spec parameter) over COUNT equally "
+                  "spaced values, or spec=uk,ce,nordic (one point per spec); repeatable, the grid is the product")
+      ->take_all();
+  cmd->add_option("--points", f.points_file, "CSV of operating points: a header of parameter names, one point per row");
+  cmd->add_option("--plot", f.plot, "Write μ* against the first --vary axis (a line per value of the second) as SVG");
+  cmd->add_option("--report", f.report,
+                  "Write the study report as one self-contained HTML page: the table, the μ* figure, case, spec, "
+                  "reproduce (docs/report.md)");
+  cmd->add_flag("--plot-heatmap", f.plot_heatmap, "With two --vary axes, draw --plot as a heat map");
+  cmd->add_option("--out", f.out, "Table CSV, written row by row (a shard writes PATH.shard-I-of-N.csv, or {shard} in PATH)");
+  cmd->add_option("--shard", f.shard,
+                  "I/N: screen only points p with p mod N = I (0-based); default from SLURM_ARRAY_TASK_ID/COUNT");
+  cmd->add_flag("--resume", f.resume, "Keep the rows already in --out (same configuration) and compute the rest");
+  cmd->add_flag("--overwrite", f.overwrite, "Start again although --out exists");
+}
+
 ScreenPoints resolve_points(const std::vector<std::string>& vary, const std::string& points_file,
                             const engine::ProblemOptions& base) {
   ScreenPoints sp;

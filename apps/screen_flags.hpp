@@ -7,10 +7,30 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "nadir/engine/screen.hpp"
 #include "nadir/report/screen.hpp"
+#include "problem_flags.hpp"
 
 namespace nadir::app {
+
+/// Every flag of `nadir screen`.
+struct ScreenFlags {
+  ProblemFlags problem;
+  engine::BisectOptions bisect;
+  double risk = 0.0;
+  bool all = false, quiet = false;
+  std::string json, write_scenarios;
+  std::vector<std::string> vary;
+  std::string points_file, out, plot, report;
+  bool plot_heatmap = false;
+  std::string shard;
+  bool resume = false, overwrite = false;
+};
+
+/// Adds every flag of `nadir screen` to cmd, bound to f.
+void add_screen_command_flags(CLI::App* cmd, ScreenFlags& f);
 
 struct ScreenPoints {
   std::vector<engine::VaryAxis> axes;  ///< the --vary axes, in order
