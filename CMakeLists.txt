@@ -4,7 +4,7 @@ project(nadir VERSION 0.1.0 LANGUAGES CXX)
 # nadir: largest disturbance a power system takes while its frequency meets the grid code.
 # One library per folder, dependencies one way: stl (no numerical library) <- engine -> sim; plot
 # beside engine; report (text, JSON, figures of every result) on engine and plot; core (errors,
-# formatting, fits) under all of them; apps and the Python module on top.
+# formatting, fits) under all of them; apps and the Python module (python/) on top.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -58,6 +58,19 @@ find_package(nlohmann_json 3 REQUIRED)
 # SHA-256 of the input files in the HTML report's "reproduce" block (libssl-dev).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 
+# The Python module (python/, docs/python.md): NADIR_PYTHON is ON by default when Debian's Python
+# development files, pybind11 and numpy are found (cmake/python.cmake; ON makes them required).
+# A Python extension is a shared object, so every library is then compiled as position-independent
+# code; -fno-semantic-interposition keeps GCC's inlining and direct calls within each library as
+# in the non-PIC build (no symbol of ours is meant to be interposed).
+include(cmake/python.cmake)
+if(NADIR_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-fno-semantic-interposition)
+  endif()
+endif()
+
 # Version string with the git commit; re-configured when HEAD moves so it never goes stale.
 find_package(Git QUIET)
 set(NADIR_GIT_COMMIT "unknown")
@@ -90,6 +103,9 @@ add_subdirectory(sim)
 add_subdirectory(engine)
 add_subdirectory(report)
 add_subdirectory(apps)
+if(NADIR_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(NADIR_BUILD_TESTS)
   enable_testing()

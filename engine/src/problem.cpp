@@ -274,8 +274,11 @@ Problem make_problem(const ProblemOptions& options) {
       break;
     }
     case ScenarioKind::kFile:
-      pb.scenarios = sim::read_scenarios_file(options.scenarios_file, md.channels(), pb.steps,
-                                              options.allow_unbounded);
+      pb.scenarios = options.scenario_array
+                         ? sim::scenarios_from_array(*options.scenario_array, md.channels(), pb.steps,
+                                                     options.allow_unbounded)
+                         : sim::read_scenarios_file(options.scenarios_file, md.channels(), pb.steps,
+                                                    options.allow_unbounded);
       break;
     case ScenarioKind::kProfile: {
       if (sim::is_profile_file(options.profile)) {

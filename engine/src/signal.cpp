@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "nadir/stl/error.hpp"
 #include "nadir/stl/spec.hpp"
@@ -18,8 +19,12 @@ std::string fmt(double v) {
 }  // namespace
 
 SignalSummary evaluate_signal(const SignalOptions& a) {
+  return evaluate_signal(a, stl::read_signal_csv(a.signal));
+}
+
+SignalSummary evaluate_signal(const SignalOptions& a, stl::SignalTable table_in) {
   SignalSummary s;
-  s.table = stl::read_signal_csv(a.signal);
+  s.table = std::move(table_in);
   const stl::SignalTable& table = s.table;
   double dt = a.dt;
   if (!table.t.empty() && table.num_samples >= 2) {

@@ -54,6 +54,9 @@ struct ProblemOptions {
   /// Fresh scenarios for validating a file run (--validate-file): they must come from the same
   /// process as scenarios_file, which nadir cannot draw from itself.
   std::string validation_file;
+  /// kFile with the scenarios already in memory (the Python module's numpy array), read in place
+  /// instead of scenarios_file, which then only names them in reports (sim::scenarios_from_array).
+  std::shared_ptr<const sim::ScenarioArray> scenario_array;
   bool allow_unbounded = false;
   std::string profile;                    ///< profile name for kProfile
   void validate() const;

@@ -36,4 +36,9 @@ struct SignalSummary {
 /// signal file or spec, a signal shorter than the spec in strict mode.
 SignalSummary evaluate_signal(const SignalOptions& options);
 
+/// The same on a table already in memory (the Python module's arrays): options.signal only names
+/// it in messages and reports. stl::InputError as above (a NaN value, a spec signal the table
+/// lacks, a table shorter than the horizon in strict mode).
+SignalSummary evaluate_signal(const SignalOptions& options, stl::SignalTable table);
+
 }  // namespace nadir::engine

@@ -101,6 +101,27 @@ std::array<std::uint32_t, 4> philox4x32_10(std::array<std::uint32_t, 4> counter,
 std::unique_ptr<ScenarioSource> read_scenarios_file(const std::string& path, int channels,
                                                     long steps, bool allow_unbounded = false);
 
+/// Scenarios already in memory, laid out like a `.npy` scenario file: float64, C order, shape
+/// (count, steps, channels), value [i][k][c] at data[(i·steps + k)·channels + c]. `owner` keeps the
+/// memory alive (the Python module holds its numpy array there); `name` names the array in
+/// messages and reports, e.g. "<numpy array (1000, 12000, 9)>".
+struct ScenarioArray {
+  std::shared_ptr<const void> owner;
+  const double* data = nullptr;
+  long count = 0;
+  long steps = 0;
+  int channels = 0;
+  std::string name;
+};
+
+/// A source reading `array` in place (no copy: fill() copies straight from it). Checks, with the
+/// messages of read_scenarios_file: the shape against (Q ≥ 1, steps, channels), then every value
+/// once (NaN/Inf never accepted; |w| > 1 only with allow_unbounded). InputError naming
+/// array.name and the place (scenario, step, channel). The memory must not change while the
+/// source exists.
+std::unique_ptr<ScenarioSource> scenarios_from_array(const ScenarioArray& array, int channels,
+                                                     long steps, bool allow_unbounded = false);
+
 /// Writes scenarios first … first+count−1 of `source` as `.npy` float64 (Q = count, N, channels).
 /// Throws InputError when the range is outside the source or the file cannot be written.
 void write_scenarios_npy(const std::string& path, const ScenarioSource& source, long first,
