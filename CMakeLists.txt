@@ -15,6 +15,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# A build directory configured before the Python module existed (its cache has NADIR_BUILD_TESTS
+# but no NADIR_PYTHON) keeps building without it (cmake/python.cmake): turning the module on makes
+# every object position-independent, i.e. a full rebuild, which an existing build should not get
+# unasked. A new build directory builds the module whenever its dependencies are found.
+if(DEFINED CACHE{NADIR_BUILD_TESTS} AND NOT DEFINED CACHE{NADIR_PYTHON})
+  set(NADIR_PYTHON_EXISTING_BUILD ON)
+endif()
 option(NADIR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NADIR_BUILD_BENCH "Build the Google Benchmark programs" ON)
 set(NADIR_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,undefined' or 'thread'")
@@ -103,14 +110,15 @@ add_subdirectory(sim)
 add_subdirectory(engine)
 add_subdirectory(report)
 add_subdirectory(apps)
-if(NADIR_PYTHON)
-  add_subdirectory(python)
-endif()
 
 if(NADIR_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+# After enable_testing(): python/ registers its pytest files as CTest tests.
+if(NADIR_PYTHON)
+  add_subdirectory(python)
 endif()
 if(NADIR_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -2,7 +2,9 @@
 # interpreter with its development files, pybind11 (CMake config) and numpy.
 #
 #   NADIR_PYTHON unset (first configure): ON when all of them are found, OFF otherwise (a message
-#                says what is missing); the choice is then cached.
+#                says what is missing); the choice is then cached. A build directory configured
+#                before the module existed stays without it (OFF, with a message saying how to
+#                turn it on), since the module makes every object position-independent.
 #   NADIR_PYTHON=ON:  all of them are required (configure fails naming what is missing); what
 #                scripts/test.sh passes, so CI can never skip the module and its tests.
 #   NADIR_PYTHON=OFF: no module.
@@ -21,7 +23,11 @@ else()
   set(_nadir_python_required OFF)
 endif()
 
-if(NOT DEFINED CACHE{NADIR_PYTHON} OR NADIR_PYTHON)
+if(NADIR_PYTHON_EXISTING_BUILD)
+  message(STATUS "nadir: Python module not built in this existing build directory (configured "
+                 "before the module existed); -DNADIR_PYTHON=ON builds it (a full rebuild)")
+  option(NADIR_PYTHON "Build the Python module (python/, docs/python.md)" OFF)
+elseif(NOT DEFINED CACHE{NADIR_PYTHON} OR NADIR_PYTHON)
   set(_nadir_python_missing "")
   find_package(Python3 3.9 COMPONENTS Interpreter Development.Module)
   if(NOT Python3_FOUND)

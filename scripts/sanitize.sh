@@ -16,7 +16,9 @@ STAGE="${1:-all}"
 
 # Debug build type with -O1 -g1 (line tables for the reports): assertions (Eigen's bounds checks included) stay on, and -O1 keeps
 # the sanitized test suite fast enough for CI. No benchmarks.
-common=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DNADIR_BUILD_BENCH=OFF)
+# No Python module: an instrumented extension would need the sanitizer runtime preloaded into the
+# interpreter; the module's code paths are the libraries', which these stages check directly.
+common=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DNADIR_BUILD_BENCH=OFF -DNADIR_PYTHON=OFF)
 
 stage_time() { echo "== $1: $(( $(date +%s) - $2 )) s"; }
 

@@ -5,7 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 t0=$(date +%s)
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+# NADIR_PYTHON=ON: the Python module and its pytest suite are required, never silently skipped.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DNADIR_PYTHON=ON
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 echo "== release build and tests: $(( $(date +%s) - t0 )) s"

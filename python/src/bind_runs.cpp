@@ -3,6 +3,7 @@
 // text, JSON and figures. The Python wrappers (python/nadir/_api.py) fill the options.
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
@@ -254,7 +255,8 @@ void bind_bisect(py::module_& m) {
       .def_property_readonly("mu_star_mw", [](const PyBisect& r) { return r.s.mu_star * r.pb->build.model.base_mva; })
       .def_property_readonly("grid_step", [](const PyBisect& r) { return r.s.grid_step; })
       .def_property_readonly("critical_scenario", [](const PyBisect& r) -> py::object {
-        return r.s.critical_scenario >= 0 ? py::int_(r.s.critical_scenario) : py::none();
+        if (r.s.critical_scenario < 0) return py::none();
+        return py::int_(r.s.critical_scenario);
       }, "the scenario whose threshold is μ* (0-based), None without one")
       .def_property_readonly("support_size", [](const PyBisect& r) { return r.s.support_size; })
       .def_property_readonly("Q", [](const PyBisect& r) { return r.pb->Q; })
@@ -299,8 +301,9 @@ void bind_bisect(py::module_& m) {
         return report::bisect_svg(*r.pb, r.bo, r.s, critical, r.thresholds);
       }, "The figure `nadir bisect --plot` draws (SVG text): the critical response is simulated again.")
       .def("__repr__", [](const PyBisect& r) {
-        std::string s = "<nadir.BisectResult " + std::string(engine::to_string(r.s.status)) + " mu_star=" +
-                        report::digits17(r.s.mu_star);
+        char mu[32];
+        std::snprintf(mu, sizeof mu, "%.17g", r.s.mu_star);
+        std::string s = "<nadir.BisectResult " + std::string(engine::to_string(r.s.status)) + " mu_star=" + mu;
         if (r.s.critical_scenario >= 0) s += " critical_scenario=" + std::to_string(r.s.critical_scenario);
         return s + " Q=" + std::to_string(r.pb->Q) + ">";
       });

@@ -49,13 +49,15 @@ class Cli:
         return json.loads(out.read_text())
 
     def error(self, *args):
-        """The message of a failing command: its stderr after 'nadir: error: '."""
+        """The message of a failing command and its kind: (stderr after 'nadir: error: ', 'error')
+        for bad input (exit 1), (stderr after 'nadir: usage error: ', 'usage') for a bad flag value
+        (exit 2), whose message starts with the flag's or command's name."""
         code, _, err = self.run(*args, check=False)
         assert code != 0, f"nadir {' '.join(map(str, args))} succeeded"
-        prefix = "nadir: error: "
-        lines = [line for line in err.splitlines() if line.startswith(prefix)]
-        assert lines, f"no '{prefix}' line in: {err}"
-        return err[err.index(prefix) + len(prefix):].rstrip("\n"), code
+        for prefix, kind in (("nadir: error: ", "error"), ("nadir: usage error: ", "usage")):
+            if prefix in err:
+                return err[err.index(prefix) + len(prefix):].rstrip("\n"), kind
+        raise AssertionError(f"no 'nadir: error: ' or 'nadir: usage error: ' line in: {err}")
 
 
 @pytest.fixture(scope="session")

@@ -134,7 +134,9 @@ def test_stl_spec_with_every_sample_and_params_match_the_cli(cli, tmp_path):
     got = r.json()
     got.pop("signal"), want.pop("signal")
     assert got == want
-    assert r.subformulas == want["subformulas"] and len(r.subformulas) >= 4
+    # The attribute holds floats (inf for a window clipped to nothing); the JSON writes "inf".
+    assert r.subformulas == {k: float(v) for k, v in want["subformulas"].items()}
+    assert len(r.subformulas) >= 4 and r.subformulas["steady"] == float("inf")
     assert r.rho.tolist() == want["rho"]
 
 

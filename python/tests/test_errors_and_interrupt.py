@@ -1,0 +1,165 @@
+"""Bad input raises nadir.InputError (a ValueError) with the command line's message; Ctrl-C stops a
+long bisection promptly and returns its partial result; the GIL is released while the engine runs."""
+
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import nadir
+
+
+def test_input_error_is_a_value_error():
+    assert issubclass(nadir.InputError, ValueError)
+    assert issubclass(nadir.NadirWarning, UserWarning)
+
+
+# (command-line arguments, the same input from Python); "{sig}" is a signal CSV of five samples,
+# which the Python call names by its path so that the two messages can be compared verbatim.
+@pytest.mark.parametrize("cli_args, call", [
+    (["case", "--case", "no_such_case"], lambda sig: nadir.Case.load("no_such_case")),
+    (["case", "--case", "ieee9", "--set", "inertia_scale=-1"],
+     lambda sig: nadir.Case.load("ieee9", settings={"inertia_scale": -1})),
+    (["case", "--case", "ieee9", "--set", "no_such_setting=1"],
+     lambda sig: nadir.Case.load("ieee9", settings={"no_such_setting": 1})),
+    (["simulate", "--case", "smib", "--mu", 0.1, "--spec", "no_such_spec"],
+     lambda sig: nadir.simulate("smib", 0.1, spec="no_such_spec")),
+    (["simulate", "--case", "ieee9", "--mu", 0.1, "--dt", 0.05, "--horizon", 10],
+     lambda sig: nadir.simulate("ieee9", 0.1, dt=0.05, horizon=10)),
+    (["bisect", "--case", "smib", "--scenarios-file", "/nonexistent/w.npy"],
+     lambda sig: nadir.bisect("smib", scenarios="/nonexistent/w.npy")),
+    (["bisect", "--case", "smib", "--beta", 1.5], lambda sig: nadir.bisect("smib", beta=1.5)),
+    (["bisect", "--case", "smib", "--tol", -1], lambda sig: nadir.bisect("smib", tol=-1)),
+    (["stl", "--formula", "always[0,2](f >= ) and g", "--signal", "{sig}"],
+     lambda sig: nadir.stl.robustness("always[0,2](f >= ) and g", signals={"f": np.ones(5)},
+                                      name=sig)),
+    (["risk", "--Q", 0], lambda sig: nadir.risk(Q=0)),
+    (["risk", "--target", 2], lambda sig: nadir.risk(target=2)),
+])
+def test_input_errors_carry_the_command_lines_message(cli, tmp_path, cli_args, call):
+    sig = tmp_path / "sig.csv"
+    sig.write_text("f\n1\n1\n1\n1\n1\n")
+    args = [str(a).replace("{sig}", str(sig)) for a in cli_args]
+    want, kind = cli.error(*args)
+    with pytest.raises(nadir.InputError) as e:
+        call(str(sig))
+    if kind == "error":
+        assert str(e.value) == want, args
+    else:
+        # A bad flag value: the CLI names the flag ("--beta: RULE", "nadir risk: Q = 0: RULE"),
+        # Python the keyword and its value ("beta = 1.5: RULE"); the rule is the same text.
+        rule = want.split(": ", 1)[1]
+        assert str(e.value).endswith(rule), (args, str(e.value), want)
+
+
+def test_stl_parse_error_has_the_caret_under_the_offending_token():
+    with pytest.raises(nadir.InputError) as e:
+        nadir.stl.robustness("always[0,2](f >= ) and g", signals={"f": np.ones(5)})
+    lines = str(e.value).splitlines()
+    caret = next(line for line in lines if line.strip() == "^")
+    formula_line = lines[lines.index(caret) - 1]
+    assert formula_line[caret.index("^")] == ")"
+
+
+def test_argument_errors_name_the_argument():
+    with pytest.raises(nadir.InputError, match="mu = -1"):
+        nadir.simulate("smib", -1.0)
+    with pytest.raises(nadir.InputError, match="give at most one of w, scenarios and profile"):
+        nadir.simulate("smib", 0.1, w=np.zeros((10, 2)), profile="step")
+    with pytest.raises(nadir.InputError, match="'F_nadir_x' is not a parameter of spec 'uk'"):
+        nadir.bisect("smib", params={"F_nadir_x": 49.0})
+    with pytest.raises(nadir.InputError, match="on_interrupt = 'ignore'"):
+        nadir.bisect("smib", scenarios=1, horizon=10, on_interrupt="ignore")
+    with pytest.raises(TypeError, match="case"):
+        nadir.bisect(3.0)
+
+
+# A bisection that runs for tens of seconds: the main job (ieee9, 1800 s horizon, Q = 1000).
+_LONG = textwrap.dedent("""
+    import sys, time, nadir
+    case = nadir.Case.load("ieee9")
+    print("start", flush=True)
+    mode = sys.argv[1]
+    t0 = time.monotonic()
+    try:
+        r = nadir.bisect(case, threads=1, on_interrupt=mode)
+    except KeyboardInterrupt:
+        print("raised", time.monotonic(), flush=True)
+        sys.exit(0)
+    print("returned", time.monotonic(), r.status, r.mu_star, r.counts["simulations"], flush=True)
+""")
+
+
+def _interrupt_after(mode, seconds):
+    p = subprocess.Popen([sys.executable, "-c", _LONG, mode], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "start"
+    time.sleep(seconds)
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=120)
+    assert p.returncode == 0, out
+    fields = out.split()
+    return fields, float(fields[1]) - sent
+
+
+def test_ctrl_c_stops_a_long_bisect_and_returns_the_partial_result():
+    fields, latency = _interrupt_after("return", 2.0)
+    print(f"SIGINT to return: {latency:.3f} s")
+    assert fields[0] == "returned" and fields[2] == "interrupted"
+    mu_star, simulations = float(fields[3]), int(fields[4])
+    assert 0.0 < mu_star <= 10.0 and 0 < simulations < 1808  # the full run takes 1808 simulations
+    # The engine stops at its next poll (between rounds of the falsification pass and between the
+    # bisection steps of a refinement); the issue asks for well under a second. The bound here is
+    # looser because the test machine may be loaded by parallel builds; docs/python.md gives the
+    # latency measured on an idle machine.
+    assert latency < 5.0, f"KeyboardInterrupt took {latency:.2f} s to stop the bisection"
+
+
+def test_ctrl_c_with_on_interrupt_raise_propagates_keyboard_interrupt():
+    fields, latency = _interrupt_after("raise", 1.0)
+    print(f"SIGINT to KeyboardInterrupt: {latency:.3f} s")
+    assert fields[0] == "raised"
+    assert latency < 5.0
+
+
+def test_the_gil_is_released_while_the_engine_runs():
+    # A Python thread keeps counting while a bisection runs on the main thread: with the GIL held
+    # for the whole call the counter would stand still until it returns.
+    ticks = []
+    running = threading.Event()
+
+    def count():
+        running.set()
+        while len(ticks) < 10_000_000 and not done.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.001)
+
+    done = threading.Event()
+    t = threading.Thread(target=count)
+    t.start()
+    running.wait()
+    t0 = time.monotonic()
+    r = nadir.bisect("ieee9", horizon=60, scenarios=300, threads=1)
+    t1 = time.monotonic()
+    done.set()
+    t.join()
+    assert r.status == "ok"
+    during = [x for x in ticks if t0 < x < t1]
+    # With the GIL released the thread ticks about once a millisecond; a held GIL would allow
+    # none (the interpreter switches threads only between bytecodes).
+    assert t1 - t0 > 0.05 and len(during) >= 0.2 * (t1 - t0) / 0.001, (len(during), t1 - t0)
+
+
+def test_progress_callback_sees_the_scenarios_done():
+    seen = []
+    r = nadir.bisect("ieee9", horizon=120, scenarios=400, threads=1,
+                     progress=lambda done, total, mu: seen.append((done, total, mu)))
+    assert r.status == "ok" and seen
+    assert all(total == 400 for _, total, _ in seen)
+    assert [d for d, _, _ in seen] == sorted(d for d, _, _ in seen)
+    assert seen[-1][0] == 400 and seen[-1][2] == pytest.approx(r.mu_star)
