@@ -1,4 +1,12 @@
 cmake_minimum_required(VERSION 3.25)
+# A build directory configured before the Python module existed (its cache has project()'s
+# nadir_BINARY_DIR, looked at before project() sets it, but no NADIR_PYTHON) keeps building
+# without it (cmake/python.cmake): the module makes every object position-independent, i.e. a
+# full rebuild, which an existing build should not get unasked. A new build directory builds the
+# module whenever its dependencies are found.
+if(DEFINED CACHE{nadir_BINARY_DIR} AND NOT DEFINED CACHE{NADIR_PYTHON})
+  set(NADIR_PYTHON_EXISTING_BUILD ON)
+endif()
 project(nadir VERSION 0.1.0 LANGUAGES CXX)
 
 # nadir: largest disturbance a power system takes while its frequency meets the grid code.
@@ -15,13 +23,6 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-# A build directory configured before the Python module existed (its cache has NADIR_BUILD_TESTS
-# but no NADIR_PYTHON) keeps building without it (cmake/python.cmake): turning the module on makes
-# every object position-independent, i.e. a full rebuild, which an existing build should not get
-# unasked. A new build directory builds the module whenever its dependencies are found.
-if(DEFINED CACHE{NADIR_BUILD_TESTS} AND NOT DEFINED CACHE{NADIR_PYTHON})
-  set(NADIR_PYTHON_EXISTING_BUILD ON)
-endif()
 option(NADIR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NADIR_BUILD_BENCH "Build the Google Benchmark programs" ON)
 set(NADIR_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,undefined' or 'thread'")

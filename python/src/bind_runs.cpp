@@ -233,8 +233,9 @@ PyBisect run_bisect(engine::ProblemOptions o, engine::BisectOptions bo, bool thr
       },
       &stop, tick, mode);
   r.bo = bo;
-  // The last progress update (the run may end between two polls).
-  if (tick && r.s.status != engine::BisectStatus::kInterrupted) tick();
+  // The last progress update (the run may end between two polls); after an interruption it tells
+  // how many scenarios were checked (the engine reports each round before it looks at the flag).
+  if (tick) tick();
   warn_all(r.pb->warnings);
   return r;
 }
