@@ -569,6 +569,9 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
       for (std::size_t j = 0; j < out.refined.size(); ++j)
         if (out.refined[j].first < out.checked) insert_best(refined_at[j], out.refined[j].first);
     }
+    // The last report: every refinement finished (or, after an interruption, the scenarios whose
+    // answer is known, which may be fewer than the last round reported), at the final μ̂.
+    if (progress) progress(out.checked, Q, grid.mu(mu_hat_index()));
   }
   if (!interrupted) out.checked = Q;
 

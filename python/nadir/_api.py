@@ -65,7 +65,10 @@ def _problem(case, spec, params, dt, horizon, zbar, eps, round_bounds, integrato
     o.case_name = case.argument
     o.sidecar = case.dyn
     o.spec = os.fspath(spec)
-    o.settings = list(case.settings) + _params(o.spec, params)
+    o.settings = list(case.settings)
+    if params:
+        # No spec given: the one nadir takes for the case's nominal frequency (as `nadir bisect`).
+        o.settings += _params(o.spec or _nadir._default_spec_name(o), params)
     o.dt = 0.0 if dt is None else float(dt)
     o.horizon = 0.0 if horizon is None else float(horizon)
     o.zbar = None if zbar is None else float(zbar)

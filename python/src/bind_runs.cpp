@@ -198,7 +198,8 @@ struct PyBisect {
 struct Progress {
   std::atomic<long> done{-1}, total{0};
   std::atomic<double> mu_hat{0.0};
-  long shown = -1;
+  long shown = -1;        // the (done, μ̂) last passed to the callback
+  double shown_mu = -1.0;
 };
 
 PyBisect run_bisect(engine::ProblemOptions o, engine::BisectOptions bo, bool thresholds, int threads,
@@ -215,10 +216,13 @@ PyBisect run_bisect(engine::ProblemOptions o, engine::BisectOptions bo, bool thr
   std::function<void()> tick;
   if (!progress.is_none())
     tick = [&] {
+      // The engine's last report can repeat the count with a lower μ̂ (refinements finished).
       const long d = prog.done.load();
-      if (d != prog.shown) {
+      const double mu = prog.mu_hat.load();
+      if (d != prog.shown || mu != prog.shown_mu) {
         prog.shown = d;
-        progress(d, prog.total.load(), prog.mu_hat.load());
+        prog.shown_mu = mu;
+        progress(d, prog.total.load(), mu);
       }
     };
   run_released(
@@ -234,7 +238,7 @@ PyBisect run_bisect(engine::ProblemOptions o, engine::BisectOptions bo, bool thr
       &stop, tick, mode);
   r.bo = bo;
   // The last progress update (the run may end between two polls); after an interruption it tells
-  // how many scenarios were checked (the engine reports each round before it looks at the flag).
+  // how many scenarios were checked (the engine ends with a report of the checked prefix).
   if (tick) tick();
   warn_all(r.pb->warnings);
   return r;
@@ -361,6 +365,8 @@ void bind_options(py::module_& m) {
     for (const auto& p : stl::load_spec(spec).params) names.push_back(p.name);
     return names;
   }, py::arg("spec"), "The parameter names of a preset or spec file (InputError for a bad spec).");
+  m.def("_default_spec_name", [](const engine::ProblemOptions& o) { return engine::default_spec_name(o); },
+        py::arg("options"), "The preset taken when no spec is given: the one for the case's nominal frequency.");
 }
 
 }  // namespace

@@ -79,21 +79,18 @@ def test_argument_errors_name_the_argument():
         nadir.bisect(3.0)
 
 
-# A bisection that runs for minutes: ieee9 at a 60 s horizon over Q = 200 000 scenarios, on one
-# thread. The engine looks at its stop flag between rounds of the falsification pass; a round's
-# refinements (octasection of every scenario that falsified μ̂) finish first. So the time from
-# Ctrl-C to the return is one round plus its refinements: at this horizon a small fraction of a
-# second. At the main job's 1800 s horizon a refinement simulates up to 56 full-length runs, and the
-# latency grows to seconds or more (docs/python.md gives the measured figure): the engine does not
-# yet stop inside a refinement.
+# A bisection that runs for minutes: ieee9 over Q = 200 000 scenarios on one thread, at a 60 s
+# horizon or at the main job's 1800 s. The engine polls its stop flag inside every simulation (a
+# few samples of work) and the calling thread looks for the signal every 50 ms, so the time from
+# Ctrl-C to the return is about 50 ms plus the return's bookkeeping, at either horizon.
 _LONG = textwrap.dedent("""
     import sys, time, nadir
     case = nadir.Case.load("ieee9")
     print("start", flush=True)
-    mode = sys.argv[1]
+    mode, horizon = sys.argv[1], float(sys.argv[2])
     try:
         seen = [0]
-        r = nadir.bisect(case, horizon=60, scenarios=200000, threads=1, on_interrupt=mode,
+        r = nadir.bisect(case, horizon=horizon, scenarios=200000, threads=1, on_interrupt=mode,
                          progress=lambda done, total, mu: seen.__setitem__(0, done))
     except KeyboardInterrupt:
         print("raised", time.monotonic(), flush=True)
@@ -103,8 +100,8 @@ _LONG = textwrap.dedent("""
 """)
 
 
-def _interrupt_after(mode, seconds):
-    p = subprocess.Popen([sys.executable, "-W", "ignore", "-c", _LONG, mode], stdout=subprocess.PIPE,
+def _interrupt_after(mode, seconds, horizon=60.0):
+    p = subprocess.Popen([sys.executable, "-W", "ignore", "-c", _LONG, mode, str(horizon)], stdout=subprocess.PIPE,
                          text=True)
     assert p.stdout.readline().strip() == "start"
     time.sleep(seconds)
@@ -126,8 +123,21 @@ def test_ctrl_c_stops_a_long_bisect_and_returns_the_partial_result():
     # The partial μ* is exactly μ*_Q of those scenarios (scenario i depends only on the seed and
     # i), hence an upper bound on μ*_Q of all 200 000.
     assert nadir.bisect("ieee9", horizon=60, scenarios=checked).mu_star == mu_star
-    # One round (≤ 256 scenarios of 12 000 steps) and its refinements: ~0.1 s on an idle machine;
-    # the bound allows a machine loaded by parallel builds.
+    # ~50 ms (the signal poll) on an idle machine; the bound allows a machine loaded by parallel
+    # builds.
+    assert latency < 3.0, f"KeyboardInterrupt took {latency:.2f} s to stop the bisection"
+
+
+def test_ctrl_c_stops_the_main_jobs_bisect_inside_a_refinement():
+    # At the 1800 s horizon a refinement level simulates several full-length runs (seconds of
+    # work); the stop flag is polled inside them, so the return does not wait for the level.
+    fields, latency = _interrupt_after("return", 3.0, horizon=1800.0)
+    print(f"SIGINT to return at 1800 s: {latency:.3f} s")
+    assert fields[0] == "returned" and fields[2] == "interrupted"
+    mu_star, checked = float(fields[3]), int(fields[5])
+    assert 0 <= checked < 200000
+    if checked > 0:
+        assert nadir.bisect("ieee9", scenarios=checked, audit_points=0).mu_star == mu_star
     assert latency < 3.0, f"KeyboardInterrupt took {latency:.2f} s to stop the bisection"
 
 

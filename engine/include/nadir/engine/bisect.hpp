@@ -184,6 +184,9 @@ struct SharedBound {
 /// stop (may be null) is polled inside every simulation (a few samples of work): when set, the
 /// round in progress is dropped, the run ends with status kInterrupted, and mu_star is the
 /// scenario solution of the `checked` scenarios of the completed rounds (an upper bound on μ*_Q).
+/// progress (may be empty) is called after each round of the falsification pass with the
+/// scenarios done, Q and μ̂ then, and once at the end with (checked, Q, final μ̂): after an
+/// interruption `checked` may be below the last round's count (refinements still open).
 BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& options,
                      const Checker* validation_checker = nullptr,
                      const std::atomic<bool>* stop = nullptr,
