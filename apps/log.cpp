@@ -10,6 +10,8 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "nadir/report/common.hpp"
+
 namespace nadir::app {
 
 namespace {
@@ -116,11 +118,7 @@ bool info_enabled() { return the_log().console->should_log(spdlog::level::info);
 std::vector<std::string> logged_warnings() { return the_log().recorder->warnings(); }
 
 nlohmann::ordered_json with_logged_warnings(nlohmann::ordered_json j) {
-  nlohmann::ordered_json& list = j["warnings"];
-  if (list.is_null()) list = nlohmann::ordered_json::array();
-  for (const std::string& w : logged_warnings())
-    if (std::find(list.begin(), list.end(), w) == list.end()) list.push_back(w);
-  return j;
+  return report::with_warnings(std::move(j), logged_warnings());
 }
 
 }  // namespace nadir::app

@@ -7,6 +7,7 @@
 
 #include "common.hpp"
 #include "nadir/engine/risk.hpp"
+#include "nadir/report/common.hpp"
 #include "nadir/report/risk.hpp"
 
 namespace nadir::python {
@@ -56,7 +57,7 @@ void bind_risk(py::module_& m) {
       .def_property_readonly("bound", [](const PyRisk& r) { return std::string(engine::to_string(r.s.bound)); })
       .def_property_readonly("assumption", [](const PyRisk& r) { return r.s.assumption; })
       .def_property_readonly("target", [](const PyRisk& r) { return r.target; })
-      .def("json", [](const PyRisk& r) { return to_python(report::risk_json(r.s, r.target)); },
+      .def("json", [](const PyRisk& r) { return to_python(report::with_warnings(report::risk_json(r.s, r.target), {})); },
            "The record `nadir risk --json` prints.")
       .def("text", [](const PyRisk& r) { return report::risk_text(r.s, r.target); }, "What `nadir risk` prints.")
       .def("__repr__", [](const PyRisk& r) {

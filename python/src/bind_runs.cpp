@@ -18,6 +18,7 @@
 #include "nadir/engine/check.hpp"
 #include "nadir/engine/problem.hpp"
 #include "nadir/report/bisect.hpp"
+#include "nadir/report/common.hpp"
 #include "nadir/report/simulate.hpp"
 #include "nadir/sim/scenarios.hpp"
 #include "nadir/stl/spec.hpp"
@@ -167,7 +168,7 @@ void bind_simulation(py::module_& m) {
       }, "where the spec is tightest: {subformula, generator_bus, time, sample, rho}")
       .def_property_readonly("warnings", [](const PySimulation& r) { return r.pb->warnings; })
       .def("json", [](const PySimulation& r) {
-        return to_python(report::simulate_json(*r.pb, r.scenario, r.mu, r.tr));
+        return to_python(report::with_warnings(report::simulate_json(*r.pb, r.scenario, r.mu, r.tr), r.pb->warnings));
       }, "The record `nadir simulate --json` writes.")
       .def("text", [](const PySimulation& r) { return report::simulate_text(*r.pb, r.scenario, r.mu, r.tr); },
            "The report `nadir simulate` prints.")
@@ -291,7 +292,9 @@ void bind_bisect(py::module_& m) {
       .def_property_readonly("problem", [](const PyBisect& r) { return to_python(report::problem_json(*r.pb)); },
                              "case, step, horizon, spec and scenario set (the JSON's `problem`)")
       .def_property_readonly("warnings", [](const PyBisect& r) { return r.pb->warnings; })
-      .def("json", [](const PyBisect& r) { return to_python(report::bisect_json(*r.pb, r.bo, r.s, r.extras())); },
+      .def("json", [](const PyBisect& r) {
+        return to_python(report::with_warnings(report::bisect_json(*r.pb, r.bo, r.s, r.extras()), r.pb->warnings));
+      },
            "The record `nadir bisect --json` writes (with thresholds=True, as with --all).")
       .def("text", [](const PyBisect& r) { return report::bisect_text(*r.pb, r.bo, r.s, r.extras()); },
            "The report `nadir bisect` prints.")

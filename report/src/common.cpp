@@ -1,5 +1,6 @@
 #include "nadir/report/common.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -24,6 +25,14 @@ Json json_number(double x) {
 }
 
 std::string json_text(const Json& j) { return j.dump(2) + "\n"; }
+
+Json with_warnings(Json j, const std::vector<std::string>& warnings) {
+  Json& list = j["warnings"];
+  if (list.is_null()) list = Json::array();
+  for (const std::string& w : warnings)
+    if (std::find(list.begin(), list.end(), w) == list.end()) list.push_back(w);
+  return j;
+}
 
 std::string version_string() { return std::string(nadir::kVersion) + " (git " + nadir::kGitCommit + ")"; }
 

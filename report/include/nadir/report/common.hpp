@@ -18,6 +18,7 @@
 // fields. Text functions return whole lines ending in '\n' unless their comment says otherwise.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +35,10 @@ using Json = nlohmann::ordered_json;
 Json json_number(double x);
 /// Pretty JSON text (2-space indent) with a trailing newline.
 std::string json_text(const Json& j);
+/// j with a "warnings" array holding its own entries (if any) and then each of `warnings` not
+/// already there, in order: every command's JSON record (and the Python module's json()) ends
+/// with the warnings its run printed.
+Json with_warnings(Json j, const std::vector<std::string>& warnings);
 /// "0.1.0 (git 1234abcdef12)": the version and commit of this build.
 std::string version_string();
 
