@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "value_scan.hpp"
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/scenarios.hpp"
 
@@ -43,21 +44,6 @@ class ArraySource final : public ScenarioSource {
   ScenarioArray a_;
 };
 
-// Index of the first value that is not finite or exceeds `bound` in magnitude, or n. One
-// branch-free pass per chunk (vectorisable); only a chunk holding a bad value is searched again.
-std::size_t first_bad_value(const double* v, std::size_t n, double bound) {
-  constexpr std::size_t kChunk = 2048;
-  for (std::size_t a = 0; a < n; a += kChunk) {
-    const std::size_t e = std::min(n, a + kChunk);
-    bool bad = false;
-    for (std::size_t i = a; i < e; ++i) bad |= !(std::fabs(v[i]) <= bound);  // NaN: !(NaN <= b)
-    if (bad)
-      for (std::size_t i = a; i < e; ++i)
-        if (!(std::fabs(v[i]) <= bound)) return i;
-  }
-  return n;
-}
-
 }  // namespace
 
 std::unique_ptr<ScenarioSource> scenarios_from_array(const ScenarioArray& a, int channels, long steps,
@@ -74,7 +60,7 @@ std::unique_ptr<ScenarioSource> scenarios_from_array(const ScenarioArray& a, int
   const std::size_t total = static_cast<std::size_t>(a.count) * static_cast<std::size_t>(steps) *
                             static_cast<std::size_t>(channels);
   const double bound = allow_unbounded ? std::numeric_limits<double>::max() : 1.0;
-  const std::size_t bad = first_bad_value(a.data, total, bound);
+  const std::size_t bad = detail::first_bad_value(a.data, total, bound);
   if (bad < total) {
     const std::size_t c = bad % channels, k = (bad / channels) % steps, i = bad / channels / steps;
     const std::string where = a.name + ": scenario " + std::to_string(i) + ", step " + std::to_string(k) +

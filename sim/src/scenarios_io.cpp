@@ -25,6 +25,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "value_scan.hpp"
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/output_file.hpp"
 #include "nadir/sim/scenarios.hpp"
@@ -156,21 +157,6 @@ std::size_t read_fully(int fd, void* buf, std::size_t n, const std::string& path
     got += static_cast<std::size_t>(r);
   }
   return got;
-}
-
-// Index of the first value that is not finite or (bound 1) has |w| > 1, or n when all are good.
-// One vectorisable pass per chunk; only a chunk with a bad value is searched again.
-std::size_t first_bad_value(const double* v, std::size_t n, double bound) {
-  constexpr std::size_t kChunk = 2048;
-  for (std::size_t a = 0; a < n; a += kChunk) {
-    const std::size_t e = std::min(n, a + kChunk);
-    bool bad = false;
-    for (std::size_t i = a; i < e; ++i) bad |= !(std::fabs(v[i]) <= bound);  // NaN: !(NaN <= b)
-    if (bad)
-      for (std::size_t i = a; i < e; ++i)
-        if (!(std::fabs(v[i]) <= bound)) return i;
-  }
-  return n;
 }
 
 void byte_swap(double* v, std::size_t n) {
@@ -312,7 +298,7 @@ std::unique_ptr<ScenarioSource> read_npy(const std::string& path, int fd, int ch
     owner = std::move(vec);
   }
   if (swap) byte_swap(values, total);
-  const std::size_t a = first_bad_value(values, total, bound);
+  const std::size_t a = detail::first_bad_value(values, total, bound);
   if (a < total) {
     check_value(values[a], allow_unbounded, path, [&] {
       const std::size_t c = a % channels, k = (a / channels) % steps, sc = a / channels / steps;
