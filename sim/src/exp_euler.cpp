@@ -9,17 +9,15 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "lane_kernels.hpp"
+#include "nadir/core/format.hpp"
 #include "nadir/sim/error.hpp"
 
 namespace nadir::sim {
 
 namespace {
 
-std::string num(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
+// Six significant digits, as printf's %g: the precision these messages have always had.
+std::string num(double x) { return core::significant(x, 6); }
 
 }  // namespace
 

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <span>
 
+#include "nadir/core/format.hpp"
 #include "nadir/sim/cvode.hpp"
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/euler.hpp"
@@ -19,11 +20,8 @@ namespace nadir::sim {
 
 namespace {
 
-std::string num(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
+// Six significant digits, as printf's %g: the precision these messages have always had.
+std::string num(double x) { return core::significant(x, 6); }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
