@@ -20,8 +20,9 @@ run() { echo "+ nadir $*" >&2; "$bin" "$@"; }
 run simulate --case ieee9 --profile step --mu 0.45 --horizon 300 --quiet --plot "$out/simulate-ieee9-step.svg"
 # simulate: ieee9, random scenario 3 (seed 1) at μ = 0.8 p.u., 300 s.
 run simulate --case ieee9 --scenario 3 --mu 0.8 --horizon 300 --quiet --plot "$out/simulate-ieee9-random.svg"
-# simulate: ieee39 (60 Hz, CVODE), the step at bus 30 at its μ* of the README's planner question, 60 s.
-run simulate --case ieee39 --profile step --buses 30 --mu 24.29466 --horizon 60 --quiet --plot "$out/simulate-ieee39-step30.svg"
+# simulate: ieee39 (60 Hz, the case's integrator exp-euler), the step at bus 30 at the μ* of the
+# README's planner question (exp-euler at 5 ms; CVODE's is 0.036 % lower), 60 s.
+run simulate --case ieee39 --profile step --buses 30 --mu 24.30339 --horizon 60 --quiet --plot "$out/simulate-ieee39-step30.svg"
 # bisect: ieee9, Q = 300 scenarios, 120 s horizon, with the resilience-risk curve for r = 0 … 5.
 run bisect --case ieee9 --scenarios 300 --horizon 120 --curve 5 --quiet --plot "$out/bisect-ieee9.svg"
 
