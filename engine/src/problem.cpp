@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <set>
@@ -86,11 +85,7 @@ TrajectoryResult simulate(const Problem& pb, long scenario, double mu) {
 
 namespace {
 
-std::string hz(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+std::string hz(double v) { return core::significant(v); }
 
 // F_ref of a spec (Hz), or nothing when it states no nominal frequency.
 std::optional<double> spec_f_ref(const stl::Spec& spec) {

@@ -2,7 +2,6 @@
 #include "nadir/sim/model.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -348,10 +347,7 @@ ModelBuild require_finite(ModelBuild b, const Case& c) {
     for (Eigen::Index i = 0; i < m->rows(); ++i)
       for (Eigen::Index j = 0; j < m->cols(); ++j)
         if (!std::isfinite((*m)(i, j))) {
-          // The entry as printf gives it ("-nan" when the sign bit is set, where core's styles say
-          // "nan"): the bad-input catalogue pins this text.
-          char entry[32];
-          std::snprintf(entry, sizeof entry, "%g", (*m)(i, j));
+          const std::string entry = num((*m)(i, j));  // "nan", "inf" or "-inf", never "-nan"
           throw InputError(case_label(c) + ": the model matrix " + name + " has the non-finite entry (" +
                            std::to_string(i) + ", " + std::to_string(j) + ") = " + entry +
                            ": some case value is outside any physical range (f_s = " + num(c.f_s, 6) +
