@@ -2,6 +2,10 @@
 #        tests/<folder>/slow_*.cpp -> nadir_<folder>_slow  (label `slow`).
 include(GoogleTest)
 set(NADIR_TEST_ENV "NADIR_BIN=$<TARGET_FILE:nadir>;NADIR_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+# The same two values compiled into every test program, for one run by hand (tests/test_env.cpp);
+# on that file only, so that the other test files' flags, and their compiler-cache entries, stay.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_env.cpp PROPERTIES COMPILE_DEFINITIONS
+                            "NADIR_DEFAULT_BIN=\"$<TARGET_FILE:nadir>\";NADIR_DEFAULT_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 foreach(folder core stl sim engine plot report apps)
   foreach(kind unit slow)
     if(kind STREQUAL "unit")
@@ -12,7 +16,7 @@ foreach(folder core stl sim engine plot report apps)
       set(_name nadir_${folder}_slow)
     endif()
     if(_srcs)
-      add_executable(${_name} ${_srcs})
+      add_executable(${_name} ${_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/test_env.cpp)
       target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
       # Test data shipped in the repository (tests/test_data.hpp).
       target_compile_definitions(${_name} PRIVATE NADIR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -55,7 +59,8 @@ endforeach()
 # engine test.
 if(NADIR_SANITIZE MATCHES "thread")
   add_executable(nadir_tsan_tests ${CMAKE_CURRENT_SOURCE_DIR}/engine/test_edge_cases_concurrency.cpp
-                 ${CMAKE_CURRENT_SOURCE_DIR}/sim/test_cvode.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim/test_scenarios.cpp)
+                 ${CMAKE_CURRENT_SOURCE_DIR}/sim/test_cvode.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim/test_scenarios.cpp
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test_env.cpp)
   target_include_directories(nadir_tsan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
   target_compile_definitions(nadir_tsan_tests PRIVATE NADIR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   target_link_libraries(nadir_tsan_tests PRIVATE nadir::report nadir::engine nadir::sim nadir::stl nadir::plot nadir::core GTest::gtest_main
