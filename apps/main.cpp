@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,19 @@ std::vector<std::string>& stored_command_line() {
   static std::vector<std::string> args;
   return args;
 }
+
+// CLI11 words a repeated one-value flag (`--mu 0.1 --mu 0.2`) as "--mu: At Most 1 required but
+// received 2"; say it as nadir's other repeated-input errors do (`--set X` twice, a shard twice).
+// Every other parse error keeps CLI11's own message.
+std::string failure_message(const CLI::App* app, const CLI::Error& e) {
+  static const std::regex at_most_one(R"(^(\S+): At Most 1 required but received (\d+)$)");
+  const std::string what = e.what();
+  std::smatch m;
+  if (std::regex_match(what, m, at_most_one))
+    return m[1].str() + ": takes one value but was given " + m[2].str() +
+           " (is the flag repeated?): give it once\nRun with --help for more information.\n";
+  return CLI::FailureMessage::simple(app, e);
+}
 }  // namespace
 const std::vector<std::string>& raw_arguments() { return stored_command_line(); }
 void set_raw_arguments(std::vector<std::string> args) { stored_command_line() = std::move(args); }
@@ -32,6 +46,7 @@ int main(int argc, char** argv) {
       "nadir: how large a disturbance can this power system take while its frequency still "
       "meets the grid code?"};
   app.require_subcommand(0, 1);
+  app.failure_message(failure_message);
   bool show_version = false;
   app.add_flag("--version", show_version, "Print the version and git commit, then exit");
 
