@@ -8,3 +8,7 @@ foreach(src ${_benches})
   # The repository's test data (MATPOWER cases), for the benches of physical cases.
   target_compile_definitions(${_name} PRIVATE NADIR_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
 endforeach()
+# bench_cvode_segments calls SUNDIALS itself (CVODE with KLU or dense LU, variant settings).
+target_link_libraries(bench_cvode_segments PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+                      SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared
+                      SUNDIALS::sunlinsolklu_shared SUNDIALS::sunmatrixsparse_shared)

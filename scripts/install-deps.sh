@@ -9,7 +9,7 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   g++ cmake make git ca-certificates \
-  libeigen3-dev libsundials-dev libtbb-dev libspdlog-dev \
+  libeigen3-dev libsundials-dev libsuitesparse-dev libtbb-dev libspdlog-dev \
   libgtest-dev libgmock-dev googletest libbenchmark-dev libcli11-dev nlohmann-json3-dev \
   libssl-dev librsvg2-bin chromium \
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest \

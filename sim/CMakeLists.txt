@@ -7,7 +7,8 @@ target_link_libraries(nadir_sim
   PUBLIC nadir::core Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsolband_shared
-          SUNDIALS::sunmatrixband_shared spdlog::spdlog)
+          SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolklu_shared
+          SUNDIALS::sunmatrixsparse_shared spdlog::spdlog)
 target_compile_definitions(nadir_sim PRIVATE NADIR_CASES_DIR="${CMAKE_SOURCE_DIR}/cases")
 # Built-in cases: cases/*.json embedded as raw string literals (the built-ins never read a file).
 # Re-generated at configure time; editing or adding a case file re-runs the configure step.

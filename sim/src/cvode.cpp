@@ -17,8 +17,10 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
 
 #include "nadir/sim/error.hpp"
 
@@ -28,6 +30,7 @@ std::string_view to_string(CvodeLinearSolver solver) {
   switch (solver) {
     case CvodeLinearSolver::kDense: return "dense";
     case CvodeLinearSolver::kBand: return "band";
+    case CvodeLinearSolver::kSparse: return "sparse";
   }
   return "unknown";
 }
@@ -35,8 +38,9 @@ std::string_view to_string(CvodeLinearSolver solver) {
 CvodeLinearSolver cvode_linear_solver_from_string(std::string_view text) {
   if (text == "dense") return CvodeLinearSolver::kDense;
   if (text == "band") return CvodeLinearSolver::kBand;
+  if (text == "sparse") return CvodeLinearSolver::kSparse;
   throw InputError("unknown CVODE linear solver '" + std::string(text) +
-                   "': expected one of dense, band");
+                   "': expected one of dense, band, sparse");
 }
 
 std::string_view to_string(CvodeStatus status) {
@@ -77,9 +81,11 @@ void CvodeOptions::validate() const {
   if (max_num_steps < 1)
     option_error("max_num_steps", static_cast<double>(max_num_steps), "max_num_steps >= 1",
                  "it bounds CVODE's internal steps per output sample; the default is 1000000");
-  if (linear_solver != CvodeLinearSolver::kDense && linear_solver != CvodeLinearSolver::kBand)
+  if (linear_solver != CvodeLinearSolver::kDense && linear_solver != CvodeLinearSolver::kBand &&
+      linear_solver != CvodeLinearSolver::kSparse)
     option_error("linear_solver", static_cast<double>(static_cast<int>(linear_solver)),
-                 "linear_solver in {dense, band}", "use dense unless A is banded");
+                 "linear_solver in {dense, band, sparse}",
+                 "use sparse (the default) unless you compare the solvers");
 }
 
 namespace {
@@ -146,6 +152,20 @@ struct CvodeIntegrator::Impl {
   SparseLists a_rows;   // A by rows
   SparseLists bv_cols;  // B_v by columns: line ℓ -> states it drives
   SparseLists cz_rows;  // C_z by rows: line ℓ -> states it reads
+  // kSparse: the CSC pattern of A + B_v C_z + I (rows sorted within each column), A's value at
+  // each entry, and the nonlinear part as terms J[entry] += (B_v(i, ℓ)·gain_ℓ)·C_z(ℓ, j), so the
+  // Jacobian callback writes only the pattern's entries. The products and their order are the
+  // dense callback's, so both give the same J bit for bit.
+  struct NonlinearTerm {
+    sunindextype entry;
+    int line;
+    double bv;
+    double cz;
+  };
+  std::vector<sunindextype> jac_colptr;  // nx + 1
+  std::vector<sunindextype> jac_rowind;  // nnz
+  std::vector<double> jac_a;             // nnz: A(row, col)
+  std::vector<NonlinearTerm> jac_terms;
   std::vector<double> sin_phi;  // sin φ*_ℓ
   std::vector<double> cos_phi;  // cos φ*_ℓ
 
@@ -227,6 +247,59 @@ struct CvodeIntegrator::Impl {
     add_nonlinear_part(x, [&](int i, int j) -> double& { return J[i + j * ld]; });
   }
 
+  /// CSC J on the pattern. The pattern is rewritten every time: CVODE zeroes the matrix with
+  /// SUNMatZero before it asks for J, and SUNMatZero_Sparse clears the index arrays too.
+  void jacobian_sparse(const double* x, SUNMatrix J) const {
+    sunindextype* colptr = SUNSparseMatrix_IndexPointers(J);
+    sunindextype* rowind = SUNSparseMatrix_IndexValues(J);
+    double* value = SUNSparseMatrix_Data(J);
+    std::copy(jac_colptr.begin(), jac_colptr.end(), colptr);
+    std::copy(jac_rowind.begin(), jac_rowind.end(), rowind);
+    sparse_values(x, value);
+  }
+
+  /// The values of the CSC J on the pattern (nnz entries).
+  void sparse_values(const double* x, double* value) const {
+    std::copy(jac_a.begin(), jac_a.end(), value);
+    if (options.linear_only) return;
+    gains(x);
+    for (const NonlinearTerm& t : jac_terms) value[t.entry] += (t.bv * gain[t.line]) * t.cz;
+  }
+
+  /// Builds jac_colptr/rowind/a/terms from the sparse lists (construction only).
+  void build_sparse_pattern() {
+    std::vector<std::vector<sunindextype>> rows_of(static_cast<std::size_t>(nx));
+    for (int i = 0; i < nx; ++i) {
+      rows_of[i].push_back(i);  // the diagonal: I − γJ is formed in place on this pattern
+      for (int p = a_rows.ptr[i]; p < a_rows.ptr[i + 1]; ++p) rows_of[a_rows.index[p]].push_back(i);
+    }
+    for (int l = 0; l < lines; ++l)
+      for (int p = bv_cols.ptr[l]; p < bv_cols.ptr[l + 1]; ++p)
+        for (int q = cz_rows.ptr[l]; q < cz_rows.ptr[l + 1]; ++q)
+          rows_of[cz_rows.index[q]].push_back(bv_cols.index[p]);
+    jac_colptr.assign(1, 0);
+    for (auto& rows : rows_of) {
+      std::sort(rows.begin(), rows.end());
+      rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+      jac_rowind.insert(jac_rowind.end(), rows.begin(), rows.end());
+      jac_colptr.push_back(static_cast<sunindextype>(jac_rowind.size()));
+    }
+    auto entry = [&](int i, int j) {
+      const auto first = jac_rowind.begin() + jac_colptr[j];
+      const auto last = jac_rowind.begin() + jac_colptr[j + 1];
+      return static_cast<sunindextype>(std::lower_bound(first, last, i) - jac_rowind.begin());
+    };
+    jac_a.assign(jac_rowind.size(), 0.0);
+    for (int i = 0; i < nx; ++i)
+      for (int p = a_rows.ptr[i]; p < a_rows.ptr[i + 1]; ++p)
+        jac_a[entry(i, a_rows.index[p])] = a_rows.value[p];
+    for (int l = 0; l < lines; ++l)
+      for (int p = bv_cols.ptr[l]; p < bv_cols.ptr[l + 1]; ++p)
+        for (int q = cz_rows.ptr[l]; q < cz_rows.ptr[l + 1]; ++q)
+          jac_terms.push_back({entry(bv_cols.index[p], cz_rows.index[q]), l, bv_cols.value[p],
+                               cz_rows.value[q]});
+  }
+
   /// Band J: every entry inside the band is written (those of A outside its pattern are 0).
   void jacobian_band(const double* x, SUNMatrix J) const {
     for (int j = 0; j < nx; ++j) {
@@ -256,7 +329,9 @@ struct CvodeIntegrator::Impl {
                           void* user, N_Vector, N_Vector, N_Vector) {
     const auto* self = static_cast<const Impl*>(user);
     const double* x = N_VGetArrayPointer(yv);
-    if (self->options.linear_solver == CvodeLinearSolver::kBand) {
+    if (self->options.linear_solver == CvodeLinearSolver::kSparse) {
+      self->jacobian_sparse(x, J);
+    } else if (self->options.linear_solver == CvodeLinearSolver::kBand) {
       self->jacobian_band(x, J);
     } else {
       self->jacobian_dense(x, SM_DATA_D(J), self->nx);
@@ -321,6 +396,7 @@ CvodeIntegrator::CvodeIntegrator(const LureModel& model, const CvodeOptions& opt
     for (int p = d.bv_cols.ptr[l]; p < d.bv_cols.ptr[l + 1]; ++p)
       for (int q = d.cz_rows.ptr[l]; q < d.cz_rows.ptr[l + 1]; ++q)
         widen(d.bv_cols.index[p], d.cz_rows.index[q]);
+  d.build_sparse_pattern();
 
   SUNContext ctx = nullptr;
   check_setup(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
@@ -328,7 +404,13 @@ CvodeIntegrator::CvodeIntegrator(const LureModel& model, const CvodeOptions& opt
   d.y.reset(N_VNew_Serial(d.nx, ctx));
   if (!d.y) throw std::runtime_error("CVODE setup failed in N_VNew_Serial (out of memory?)");
   N_VConst(0.0, d.y.get());
-  if (options.linear_solver == CvodeLinearSolver::kBand) {
+  if (options.linear_solver == CvodeLinearSolver::kSparse) {
+    d.jac_matrix.reset(SUNSparseMatrix(d.nx, d.nx, static_cast<sunindextype>(d.jac_rowind.size()),
+                                       CSC_MAT, ctx));
+    if (!d.jac_matrix) throw std::runtime_error("CVODE setup failed in SUNSparseMatrix");
+    d.linear_solver.reset(SUNLinSol_KLU(d.y.get(), d.jac_matrix.get(), ctx));
+    if (!d.linear_solver) throw std::runtime_error("CVODE setup failed in SUNLinSol_KLU");
+  } else if (options.linear_solver == CvodeLinearSolver::kBand) {
     d.jac_matrix.reset(SUNBandMatrix(d.nx, d.mu_band, d.ml_band, ctx));
     if (!d.jac_matrix) throw std::runtime_error("CVODE setup failed in SUNBandMatrix");
     d.linear_solver.reset(SUNLinSol_Band(d.y.get(), d.jac_matrix.get(), ctx));
@@ -360,6 +442,7 @@ CvodeIntegrator& CvodeIntegrator::operator=(CvodeIntegrator&&) noexcept = defaul
 
 const CvodeOptions& CvodeIntegrator::options() const { return impl_->options; }
 int CvodeIntegrator::upper_bandwidth() const { return impl_->mu_band; }
+long CvodeIntegrator::jacobian_nonzeros() const { return static_cast<long>(impl_->jac_rowind.size()); }
 int CvodeIntegrator::lower_bandwidth() const { return impl_->ml_band; }
 
 void CvodeIntegrator::evaluate_rhs(std::span<const double> x, std::span<const double> b,
@@ -378,7 +461,18 @@ void CvodeIntegrator::evaluate_jacobian(std::span<const double> x,
   if (x.size() != static_cast<std::size_t>(n) || J.rows() != n || J.cols() != n)
     throw InputError("CvodeIntegrator::evaluate_jacobian: x must have nx = " +
                      std::to_string(n) + " entries and J be nx × nx");
-  impl_->jacobian_dense(x.data(), J.data(), J.outerStride());
+  const Impl& d = *impl_;
+  if (d.options.linear_solver != CvodeLinearSolver::kSparse) {
+    d.jacobian_dense(x.data(), J.data(), J.outerStride());
+    return;
+  }
+  // The sparse callback's values, scattered into J (a test path: it may allocate).
+  std::vector<double> value(d.jac_rowind.size());
+  d.sparse_values(x.data(), value.data());
+  J.setZero();
+  for (int j = 0; j < n; ++j)
+    for (sunindextype p = d.jac_colptr[j]; p < d.jac_colptr[j + 1]; ++p)
+      J(d.jac_rowind[p], j) = value[p];
 }
 
 CvodeResult CvodeIntegrator::run(double dt, long N, double mu, std::span<const double> w,
@@ -419,13 +513,21 @@ CvodeResult CvodeIntegrator::run(double dt, long N, double mu, std::span<const d
 
   // CVODE's counters restart at every CVodeReInit: add them up segment by segment.
   auto add_counters = [&]() -> int {
-    long nst = 0, nfe = 0, nje = 0;
+    long nst = 0, nfe = 0, nje = 0, nni = 0, ncfn = 0, netf = 0, nsetups = 0;
     int flag = CVodeGetNumSteps(mem, &nst);
     if (flag >= 0) flag = CVodeGetNumRhsEvals(mem, &nfe);
     if (flag >= 0) flag = CVodeGetNumJacEvals(mem, &nje);
+    if (flag >= 0) flag = CVodeGetNumNonlinSolvIters(mem, &nni);
+    if (flag >= 0) flag = CVodeGetNumNonlinSolvConvFails(mem, &ncfn);
+    if (flag >= 0) flag = CVodeGetNumErrTestFails(mem, &netf);
+    if (flag >= 0) flag = CVodeGetNumLinSolvSetups(mem, &nsetups);
     result.steps += nst;
     result.rhs_evals += nfe;
     result.jac_evals += nje;
+    result.newton_iters += nni;
+    result.newton_failures += ncfn;
+    result.error_test_failures += netf;
+    result.lsetups += nsetups;
     return flag;
   };
   double segment_start = 0.0, segment_end = 0.0;
@@ -502,7 +604,7 @@ CvodeResult CvodeIntegrator::run(double dt, long N, double mu, std::span<const d
       }
     }
     flag = add_counters();
-    if (flag < 0) return cvode_failure(flag, "CVodeGetNumSteps/RhsEvals/JacEvals", t_end);
+    if (flag < 0) return cvode_failure(flag, "CVode's counters (CVodeGetNum…)", t_end);
     k = e;
   }
   return result;

@@ -37,7 +37,7 @@ TEST(CvodeOptions, DefaultsAreValidAndTight) {
   const CvodeOptions options;
   EXPECT_NO_THROW(options.validate());
   EXPECT_LE(options.rtol, 1e-10);
-  EXPECT_EQ(options.linear_solver, CvodeLinearSolver::kDense);
+  EXPECT_EQ(options.linear_solver, CvodeLinearSolver::kSparse);
   EXPECT_FALSE(options.linear_only);
 }
 
@@ -66,11 +66,11 @@ TEST(CvodeOptions, ValidateNamesFieldValueAndRule) {
 }
 
 TEST(CvodeOptions, LinearSolverNamesRoundTrip) {
-  for (auto s : {CvodeLinearSolver::kDense, CvodeLinearSolver::kBand})
+  for (auto s : {CvodeLinearSolver::kDense, CvodeLinearSolver::kBand, CvodeLinearSolver::kSparse})
     EXPECT_EQ(cvode_linear_solver_from_string(to_string(s)), s);
   const std::string m = thrown_message([] { cvode_linear_solver_from_string("klu"); });
   EXPECT_NE(m.find("klu"), std::string::npos);
-  EXPECT_NE(m.find("dense, band"), std::string::npos);
+  EXPECT_NE(m.find("dense, band, sparse"), std::string::npos);
   EXPECT_EQ(to_string(CvodeStatus::kOk), "ok");
   EXPECT_EQ(to_string(CvodeStatus::kStoppedBySink), "stopped-by-sink");
   EXPECT_EQ(to_string(CvodeStatus::kFailed), "failed");
@@ -123,6 +123,12 @@ TEST(CvodeIntegrator, CallsSinkAtEveryGridPointInOrderStartingFromZero) {
   EXPECT_GT(r.steps, 0);
   EXPECT_GE(r.rhs_evals, r.steps);  // at least one evaluation per step
   EXPECT_GT(r.jac_evals, 0);
+  // Every step solves its Newton system (≥ 1 iteration); every segment starts with a setup.
+  EXPECT_GE(r.newton_iters, r.steps);
+  EXPECT_GE(r.lsetups, r.segments);
+  EXPECT_LE(r.lsetups, r.newton_iters);
+  EXPECT_GE(r.error_test_failures, 0);
+  EXPECT_GE(r.newton_failures, 0);
 }
 
 TEST(CvodeIntegrator, ZeroStepsDeliversOnlyTheInitialSample) {

@@ -127,6 +127,9 @@ TEST(CvodeLinearPart, MatchesMatrixExponentialForConstantW) {
       {"smib", smib(), CvodeLinearSolver::kDense, 2000},
       {"random6", random_stable(6, 3, 3, 42), CvodeLinearSolver::kDense, 2000},
       {"stiff6", random_stable(6, 3, 3, 43, true), CvodeLinearSolver::kDense, 2000},
+      {"smib", smib(), CvodeLinearSolver::kSparse, 2000},
+      {"random6", random_stable(6, 3, 3, 42), CvodeLinearSolver::kSparse, 2000},
+      {"stiff6", random_stable(6, 3, 3, 43, true), CvodeLinearSolver::kSparse, 2000},
   };
   for (const auto& c : cases)
     for (double rtol : {1e-6, 1e-10}) expect_matches_exponential(c, rtol);
@@ -139,6 +142,8 @@ TEST(CvodeLinearPart, MatchesExactPiecewiseSolutionAcrossManyChangesOfW) {
         {"smib", smib(), CvodeLinearSolver::kDense, hold},
         {"random6", random_stable(6, 3, 3, 42), CvodeLinearSolver::kDense, hold},
         {"stiff6", random_stable(6, 3, 3, 43, true), CvodeLinearSolver::kDense, hold},
+        {"ring15", testing::generator_ring(5), CvodeLinearSolver::kSparse, hold},
+        {"stiff6", random_stable(6, 3, 3, 43, true), CvodeLinearSolver::kSparse, hold},
     };
     for (const auto& c : cases) expect_matches_exponential(c, 1e-10);
   }
@@ -208,6 +213,33 @@ TEST(CvodeLinearPart, WrongHoldHintStillStopsAtEveryChangeOfW) {
             linear_error_bound(model, options, got.result, dt, N, X));
 }
 
+TEST(CvodeLinearPart, DenseAndSparseAgreeOnNonlinearGeneratorRing) {
+  // KLU and the dense LU solve the same Newton systems on the same Jacobian (bit for bit, test
+  // CvodeJacobian.SparseEqualsDenseBitForBit), so as for band below the trajectories differ only
+  // through rounding amplified by step-size decisions, and both lie within the steps-based bound.
+  const LureModel ring = testing::generator_ring(5);
+  const double dt = 0.005, mu = 0.3;
+  const long N = 2000;
+  for (long hold : {100L, 1L}) {
+    const auto w = held_uniform(ring.channels(), N, hold, 11);
+    CvodeOptions dense;
+    dense.linear_solver = CvodeLinearSolver::kDense;
+    CvodeOptions sparse;
+    sparse.linear_solver = CvodeLinearSolver::kSparse;
+    const Trajectory a = integrate(ring, dense, dt, N, mu, w, hold);
+    const Trajectory b = integrate(ring, sparse, dt, N, mu, w, hold);
+    ASSERT_EQ(a.result.status, CvodeStatus::kOk) << a.result.message;
+    ASSERT_EQ(b.result.status, CvodeStatus::kOk) << b.result.message;
+    const double X = a.X.cwiseAbs().maxCoeff();
+    const double diff = (a.X - b.X).cwiseAbs().maxCoeff();
+    std::printf("  ring5 hold %ld dense vs sparse: max|x| = %.3g, max difference = %.3g "
+                "(steps %ld / %ld)\n", hold, X, diff, a.result.steps, b.result.steps);
+    const double tol = dense.rtol * X + dense.atol;
+    EXPECT_LE(diff, 2.0 * 2.0 * std::sqrt(double(ring.nx)) * tol *
+                        (1.0 + static_cast<double>(std::max(a.result.steps, b.result.steps))));
+  }
+}
+
 TEST(CvodeLinearPart, DenseAndBandAgreeOnNonlinearGeneratorRing) {
   // Dense and band solve the same Newton systems (to rounding), so the trajectories differ only
   // through rounding-level differences amplified by step-size decisions: within tolerance.
@@ -216,6 +248,7 @@ TEST(CvodeLinearPart, DenseAndBandAgreeOnNonlinearGeneratorRing) {
   const long N = 2000;
   const auto w = held_uniform(ring.channels(), N, 100, 11);
   CvodeOptions dense;
+  dense.linear_solver = CvodeLinearSolver::kDense;
   CvodeOptions band;
   band.linear_solver = CvodeLinearSolver::kBand;
   const Trajectory a = integrate(ring, dense, dt, N, mu, w, 100);
@@ -360,8 +393,10 @@ TEST(CvodeNonlinear, ZeroDisturbanceStaysAtEquilibrium) {
 // plus rounding: each f_i carries an error ≤ γ·eps·F_i, F_i = Σ_j|A_ij x_j| + Σ_ℓ|B_v(iℓ)||v_ℓ|
 // + |b_i| + (line-angle terms), γ ≈ 4·(nx + lines) (the length of the sums), divided by h.
 // h = eps^{1/3} balances the two. Safety factor 4 on the sum.
-void expect_jacobian_matches_finite_differences(const LureModel& model, unsigned seed) {
+void expect_jacobian_matches_finite_differences(const LureModel& model, unsigned seed,
+                                                CvodeLinearSolver solver) {
   CvodeOptions options;
+  options.linear_solver = solver;
   const CvodeIntegrator integrator(model, options);
   const int nx = model.nx;
   std::mt19937_64 rng(seed);
@@ -400,9 +435,37 @@ void expect_jacobian_matches_finite_differences(const LureModel& model, unsigned
 }
 
 TEST(CvodeJacobian, EqualsFiniteDifferenceJacobianOfRhs) {
-  expect_jacobian_matches_finite_differences(smib(), 1);
-  expect_jacobian_matches_finite_differences(random_stable(6, 3, 3, 42), 2);
-  expect_jacobian_matches_finite_differences(testing::generator_ring(5), 3);
+  for (auto solver : {CvodeLinearSolver::kDense, CvodeLinearSolver::kSparse}) {
+    expect_jacobian_matches_finite_differences(smib(), 1, solver);
+    expect_jacobian_matches_finite_differences(random_stable(6, 3, 3, 42), 2, solver);
+    expect_jacobian_matches_finite_differences(testing::generator_ring(5), 3, solver);
+  }
+}
+
+TEST(CvodeJacobian, SparseEqualsDenseBitForBit) {
+  // The CSC callback adds the same products in the same order (line by line) as the dense one,
+  // so J agrees exactly; off the pattern of A + B_v C_z + I the dense J is exactly zero.
+  for (const LureModel& model : {testing::generator_ring(5), random_stable(6, 3, 3, 42)}) {
+    CvodeOptions dense;
+    dense.linear_solver = CvodeLinearSolver::kDense;
+    const CvodeIntegrator d(model, dense);
+    const CvodeIntegrator s(model, CvodeOptions{});
+    ASSERT_EQ(s.options().linear_solver, CvodeLinearSolver::kSparse);
+    const Eigen::MatrixXd pattern =
+        model.A.cwiseAbs() + model.B_v.cwiseAbs() * model.C_z.cwiseAbs() +
+        Eigen::MatrixXd::Identity(model.nx, model.nx);
+    EXPECT_EQ(s.jacobian_nonzeros(), (pattern.array() != 0.0).count()) << model.name;
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+    std::vector<double> x(model.nx);
+    Eigen::MatrixXd Jd(model.nx, model.nx), Js(model.nx, model.nx);
+    for (int trial = 0; trial < 3; ++trial) {
+      for (double& v : x) v = 1.5 * uniform(rng);
+      d.evaluate_jacobian(x, Jd);
+      s.evaluate_jacobian(x, Js);
+      EXPECT_EQ((Jd - Js).cwiseAbs().maxCoeff(), 0.0) << model.name;
+    }
+  }
 }
 
 TEST(CvodeJacobian, IsAAtEquilibriumAndInLinearMode) {

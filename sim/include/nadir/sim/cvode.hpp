@@ -4,8 +4,8 @@
 //   ẋ = A x + B_v v(z) + B_u μ w(t),   z = C_z x,   v = sin(φ* + z) − sin φ* − diag(cos φ*) z,
 //   x(0) = 0,
 //
-// integrated by CVODE (SUNDIALS 6.4, BDF, Newton iteration with a dense or band direct linear
-// solver and the analytic Jacobian J(x) = A + B_v diag(cos(φ* + z) − cos φ*) C_z). The
+// integrated by CVODE (SUNDIALS 6.4, BDF, Newton iteration with a sparse (KLU), dense or band
+// direct linear solver and the analytic Jacobian J(x) = A + B_v diag(cos(φ* + z) − cos φ*) C_z). The
 // disturbance w is piecewise constant, w(t) = w_k on [t_k, t_{k+1}), t_k = k·dt; the integrator
 // stops exactly at every change of w and restarts there (CVodeReInit), so it never integrates
 // across a discontinuity. The state is reported at every grid point t_k, k = 0..N, by CVODE's
@@ -26,12 +26,16 @@
 
 namespace nadir::sim {
 
-/// CVODE's linear solver for the Newton iteration. kDense: SUNDenseMatrix + SUNLinSol_Dense
-/// (LU, O(nx³) per factorisation). kBand: SUNBandMatrix + SUNLinSol_Band with the bandwidths of
-/// the structural pattern of A + B_v C_z (O(nx·mu·ml)); pays off only for band-like orderings.
-enum class CvodeLinearSolver { kDense, kBand };
+/// CVODE's linear solver for the Newton iteration. kSparse (the default): SUNSparseMatrix (CSC)
+/// on the structural pattern of A + B_v C_z + I with SuiteSparse's KLU (SUNLinSol_KLU: one
+/// symbolic analysis, then numeric refactorisations): the network Jacobians are very sparse
+/// (ieee39: 191 of 59² entries), and on ieee39 it takes the same CVODE steps as kDense at a third
+/// of the CPU (docs/cvode.md "Cost"). kDense: SUNDenseMatrix + SUNLinSol_Dense (LU, O(nx³) per
+/// factorisation). kBand: SUNBandMatrix + SUNLinSol_Band with the bandwidths of the structural
+/// pattern of A + B_v C_z (O(nx·mu·ml)); pays off only for band-like orderings.
+enum class CvodeLinearSolver { kDense, kBand, kSparse };
 
-/// "dense" / "band".
+/// "dense" / "band" / "sparse".
 std::string_view to_string(CvodeLinearSolver solver);
 /// Inverse of to_string (exact, lower case); throws InputError naming the valid values.
 CvodeLinearSolver cvode_linear_solver_from_string(std::string_view text);
@@ -46,7 +50,7 @@ struct CvodeOptions {
   /// CVODE's mxstep: the most internal steps CVODE may take to reach one output sample t_k
   /// (per CVode call, not per run). Exceeding it is a kFailed result (CV_TOO_MUCH_WORK).
   long max_num_steps = 1000000;
-  CvodeLinearSolver linear_solver = CvodeLinearSolver::kDense;
+  CvodeLinearSolver linear_solver = CvodeLinearSolver::kSparse;
   /// v ≡ 0: integrate the linear part ẋ = A x + B_u μ w only (tests, certificates on the
   /// linearised model). The Jacobian is then A.
   bool linear_only = false;
@@ -74,6 +78,10 @@ struct CvodeResult {
   long steps = 0;      ///< CVODE internal steps, whole run
   long jac_evals = 0;  ///< Jacobian evaluations, whole run
   long segments = 0;   ///< constant-w segments integrated = CVODE (re)initialisations
+  long newton_iters = 0;         ///< Newton iterations (CVodeGetNumNonlinSolvIters), whole run
+  long newton_failures = 0;      ///< Newton convergence failures (…NonlinSolvConvFails)
+  long error_test_failures = 0;  ///< local error test failures (CVodeGetNumErrTestFails)
+  long lsetups = 0;              ///< linear solver setups = factorisations of I − γJ
 };
 
 /// One CVODE instance, reused across runs; one per worker thread (not thread-safe, no shared
@@ -114,10 +122,13 @@ class CvodeIntegrator {
   /// constant input B_u μ w (nx entries); v ≡ 0 when options.linear_only. For tests.
   void evaluate_rhs(std::span<const double> x, std::span<const double> b,
                     std::span<double> f) const;
-  /// The analytic Jacobian ∂f/∂x at x (nx × nx), computed by the same code as CVODE's dense
-  /// Jacobian callback. For tests.
+  /// The analytic Jacobian ∂f/∂x at x (nx × nx), computed by the same code as CVODE's Jacobian
+  /// callback for options().linear_solver (kSparse: the CSC values scattered into J, zero off
+  /// the pattern; kDense and kBand: the dense callback). For tests.
   void evaluate_jacobian(std::span<const double> x, Eigen::Ref<Eigen::MatrixXd> J) const;
 
+  /// Entries of the structural pattern of A + B_v C_z + I (what kSparse stores and factorises).
+  long jacobian_nonzeros() const;
   /// Upper / lower bandwidth of the structural pattern of A + B_v C_z (what kBand uses).
   int upper_bandwidth() const;
   int lower_bandwidth() const;
