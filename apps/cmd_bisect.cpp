@@ -31,16 +31,15 @@ bool progress_wanted(const BisectFlags& f) { return !f.quiet && ::isatty(STDERR_
 
 // One shard of a sharded bisection: its file, and a few lines unless --quiet.
 int run_shard(const BisectFlags& f, const engine::Problem& pb, const engine::BisectOptions& bo,
-              const engine::ShardChoice& choice, const std::string& hash) {
+              const engine::ShardChoice& choice, const std::string& hash, const std::atomic<bool>* stop) {
   const std::string path = report::bisect_shard_result_path(f.json, choice.shard);
   // The file this shard writes (--json with {shard} filled in), checked as --json was.
   check_outputs_first({{"--json", path}}, &pb.options, {{"--profile", f.profile}});
   report::BisectShardFile file;
   {
-    const StopOnSignal stop;
     ProgressLine bar(progress_wanted(f), 70);
     file = report::run_bisect_shard(pb, bo, choice.shard, {hash, reproducible_arguments(), f.shared_bound}, path,
-                                    stop.flag(), [&](long done, long total, double mu_hat) {
+                                    stop, [&](long done, long total, double mu_hat) {
                                       bar.show(bisect_bar(done, total, mu_hat));
                                     });
   }
@@ -50,12 +49,8 @@ int run_shard(const BisectFlags& f, const engine::Problem& pb, const engine::Bis
 }
 
 // `--per-bus`: the planner's table, the largest sustained loss of infeed bus by bus.
-int run_per_bus(const BisectFlags& f, const engine::ProblemOptions& o) {
-  engine::PerBusSummary t;
-  {
-    const StopOnSignal stop;
-    t = engine::per_bus(o, o.buses, f.bisect, stop.flag());
-  }
+int run_per_bus(const BisectFlags& f, const engine::ProblemOptions& o, const std::atomic<bool>* stop) {
+  const engine::PerBusSummary t = engine::per_bus(o, o.buses, f.bisect, stop);
   if (t.first) print_warnings(t.first->warnings);
   if (!f.quiet && f.json != "-") std::cout << report::per_bus_text(t);
   if (!f.json.empty()) write_text_atomic(f.json, report::json_text(with_logged_warnings(report::per_bus_json(t))));
@@ -71,10 +66,15 @@ int run_bisect(BisectFlags& f, CLI::App* cmd) {
                        {"--write-scenarios", f.write_scenarios}},
                       &o, merged);
   const auto threads = limit_threads(f.problem.threads);
+  // From here on SIGINT/SIGTERM set the flag every long loop polls (the problem's integrator
+  // probes, writing the scenarios, the bisection, --with-worst, the figure's simulation).
+  const StopOnSignal stop_on_signal;
+  const std::atomic<bool>* stop = stop_on_signal.flag();
+  o.stop = stop;
   auto& bo = f.bisect;
   if (f.per_bus) {
     check_per_bus_flags(f, o);
-    return run_per_bus(f, o);
+    return run_per_bus(f, o, stop);
   }
   apply_profile_flag(f, o);
   apply_search_flags(f, o);
@@ -83,7 +83,7 @@ int run_bisect(BisectFlags& f, CLI::App* cmd) {
   check_deterministic_flags(f, pb, bo);
   bo.validate(pb.Q);
   // The exact scenarios of this run, for another tool or a later --scenarios-file replay.
-  if (!f.write_scenarios.empty()) sim::write_scenarios(f.write_scenarios, *pb.scenarios, 0, pb.Q);
+  if (!f.write_scenarios.empty()) sim::write_scenarios(f.write_scenarios, *pb.scenarios, 0, pb.Q, stop);
 
   // A merge is one run over every shard (a final array task included: its Slurm variables are not
   // a shard of the merge).
@@ -92,32 +92,36 @@ int run_bisect(BisectFlags& f, CLI::App* cmd) {
   const std::string hash = report::bisect_config_hash(o, bo, std::string(nadir::kVersion) + " " + nadir::kGitCommit);
   const bool sharded = !choice.origin.empty();  // --shard (0/1 too) or a Slurm job array
   check_shard_flags(f, sharded);
-  if (sharded) return run_shard(f, pb, bo, choice, hash);
+  if (sharded) return run_shard(f, pb, bo, choice, hash, stop);
 
   engine::BisectSummary s;
   {
-    const StopOnSignal stop;
     ProgressLine bar(f.merge.empty() && progress_wanted(f), 70);
-    s = !f.merge.empty() ? report::merge_bisect_shard_files(pb, bo, f.merge, hash, stop.flag())
-                         : engine::bisect(pb, bo, stop.flag(), [&](long done, long total, double mu_hat) {
+    s = !f.merge.empty() ? report::merge_bisect_shard_files(pb, bo, f.merge, hash, stop)
+                         : engine::bisect(pb, bo, stop, [&](long done, long total, double mu_hat) {
                              bar.show(bisect_bar(done, total, mu_hat));
                            });
   }
-  std::optional<engine::WorstSummary> worst;  // --with-worst: the robust-μ bracket beside μ*_Q
-  if (f.with_worst) worst = engine::worst_beside(pb, s);
+  // --with-worst: the robust-μ bracket beside μ*_Q (not after an interrupted bisection)
+  std::optional<engine::WorstSummary> worst;
+  if (f.with_worst && s.status != engine::BisectStatus::kInterrupted) {
+    log_debug("the bisection is done; --with-worst: the worst case runs now");
+    worst = engine::worst_beside(pb, s, stop);
+  }
+  const bool interrupted = s.status == engine::BisectStatus::kInterrupted || (worst && worst->interrupted);
   if (const auto w = report::solver_failure_warning(s)) log_warning(*w);
 
   const report::BisectExtras extras{worst ? &*worst : nullptr, f.all};
   if (!f.quiet && f.json != "-") std::cout << report::bisect_text(pb, bo, s, extras);
   if (!f.json.empty())
     write_text_atomic(f.json, report::json_text(with_logged_warnings(report::bisect_json(pb, bo, s, extras))));
-  if ((!f.plot.empty() || !f.report.empty()) && s.status != engine::BisectStatus::kInterrupted) {
-    const engine::CriticalResponse critical = engine::critical_response(pb, s, bo);
+  if ((!f.plot.empty() || !f.report.empty()) && !interrupted) {
+    const engine::CriticalResponse critical = engine::critical_response(pb, s, bo, stop);
     if (!f.plot.empty()) write_text_atomic(f.plot, report::bisect_svg(pb, bo, s, critical, f.all));
     if (!f.report.empty())
       write_text_atomic(f.report, report::bisect_html(pb, bo, s, extras, critical, invocation(o)));
   }
-  return s.status == engine::BisectStatus::kInterrupted ? kExitInterrupted : kExitOk;
+  return interrupted ? kExitInterrupted : kExitOk;
 }
 
 }  // namespace

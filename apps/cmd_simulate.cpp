@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "nadir/engine/check.hpp"
 #include "nadir/engine/problem.hpp"
 #include "nadir/report/simulate.hpp"
@@ -40,10 +41,16 @@ int run_simulate(SimulateFlags& f, CLI::App* cmd) {
   if (!(f.mu >= 0.0) || !std::isfinite(f.mu))
     throw CLI::ValidationError("--mu", "must be a finite scale ≥ 0 (p.u.)");
   if (f.scenario < 0) throw CLI::ValidationError("--scenario", "must be ≥ 0");
+  // SIGINT/SIGTERM from here on: the integrator probes, the simulation and the scenario file
+  // poll the flag; the command then ends with exit 130 and writes no output but the --json report.
+  const StopOnSignal stop_on_signal;
+  const std::atomic<bool>* stop = stop_on_signal.flag();
+  o.stop = stop;
   const engine::Problem pb = engine::make_problem(o);
   print_warnings(pb.warnings);
-  const engine::TrajectoryResult tr = engine::simulate(pb, f.scenario, f.mu);
-  if (!f.write_scenarios.empty()) sim::write_scenarios(f.write_scenarios, *pb.scenarios, f.scenario, 1);
+  check_free_space("--csv", f.csv, report::trajectory_csv_max_bytes(pb));
+  const engine::TrajectoryResult tr = engine::simulate(pb, f.scenario, f.mu, stop);
+  if (!f.write_scenarios.empty()) sim::write_scenarios(f.write_scenarios, *pb.scenarios, f.scenario, 1, stop);
   if (!f.csv.empty()) write_text_atomic(f.csv, report::trajectory_csv(pb, tr.trajectory));
   if (!f.plot.empty()) write_text_atomic(f.plot, report::simulate_svg(pb, f.scenario, f.mu, tr));
   if (!f.quiet && f.json != "-") std::cout << report::simulate_text(pb, f.scenario, f.mu, tr);

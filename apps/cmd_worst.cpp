@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "nadir/engine/bisect.hpp"
 #include "nadir/engine/problem.hpp"
 #include "nadir/engine/worst.hpp"
@@ -31,6 +32,11 @@ int run_worst_cmd(WorstFlags& f, CLI::App* cmd) {
   engine::ProblemOptions o = resolve(f.problem, cmd);
   check_outputs_first({{"--json", f.json}, {"--write-witness", f.write_witness}, {"--report", f.report}}, &o);
   const auto threads = limit_threads(f.problem.threads);
+  // SIGINT/SIGTERM from here on: every long loop polls the flag (integrator probes, bisection,
+  // certificates, falsifier, the witness's file and response); exit 130.
+  const StopOnSignal stop_on_signal;
+  const std::atomic<bool>* stop = stop_on_signal.flag();
+  o.stop = stop;
   const bool with_q = cmd->count("--scenarios") > 0 || o.scenario_kind == engine::ScenarioKind::kFile;
   if (!with_q) o.scenarios = 1;  // the scenario set is not used
   const engine::Problem pb = engine::make_problem(o);
@@ -39,21 +45,22 @@ int run_worst_cmd(WorstFlags& f, CLI::App* cmd) {
   wo.falsify = !f.no_falsify;
   wo.falsifier.seed = o.seed;
   if (with_q) wo.scenario_solution = f.bisect;
+  wo.stop = stop;
   const engine::WorstSummary w = engine::run_worst(pb, wo);
 
   if (!f.write_witness.empty() && w.falsifier.found) {
     engine::VectorScenarios src(pb.build.model.channels(), pb.steps, w.falsifier.witness);
-    sim::write_scenarios(f.write_witness, src, 0, 1);
+    sim::write_scenarios(f.write_witness, src, 0, 1, stop);
   }
   if (!f.quiet && f.json != "-") std::cout << report::worst_command_text(pb, w, f.write_witness);
   if (!f.json.empty())
     write_text_atomic(f.json, report::json_text(with_logged_warnings(report::worst_command_json(pb, w, f.write_witness))));
-  if (!f.report.empty()) {
+  if (!f.report.empty() && !w.interrupted) {
     std::optional<engine::TrajectoryResult> witness;
-    if (w.falsifier.found) witness = engine::witness_response(pb, w.falsifier);
+    if (w.falsifier.found) witness = engine::witness_response(pb, w.falsifier, stop);
     write_text_atomic(f.report, report::worst_html(pb, w, witness ? &*witness : nullptr, f.write_witness, invocation(o)));
   }
-  return kExitOk;
+  return w.interrupted ? kExitInterrupted : kExitOk;
 }
 
 }  // namespace

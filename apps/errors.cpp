@@ -20,6 +20,9 @@ int run_guarded(const std::function<int()>& run) {
     const bool usage = e.kind() == core::InputError::Kind::kUsage;
     std::cerr << (usage ? "nadir: usage error: " : "nadir: error: ") << e.what() << "\n";
     return usage ? kExitUsage : kExitBadInput;
+  } catch (const core::Interrupted& e) {  // a stop flag ended work that has no partial answer
+    std::cerr << "nadir: " << e.what() << "\n";
+    return kExitInterrupted;
   } catch (const std::exception& e) {
     std::cerr << "nadir: internal error: " << e.what() << "\n";
     return kExitInternal;

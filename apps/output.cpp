@@ -23,6 +23,17 @@ void write_text_atomic(const std::string& path, const std::string& text) {
   sim::write_output(path, text, "");
 }
 
+void check_free_space(const std::string& flag, const std::string& path, long long max_bytes) {
+  if (path.empty()) return;
+  const sim::OutputTarget target = sim::resolve_output(path, flag);
+  if (target.kind != sim::OutputKind::kAtomic) return;
+  const long long free = sim::free_bytes_for(target);
+  if (free >= 0 && max_bytes > free)
+    throw sim::InputError(flag + " '" + path + "': the file may hold up to " + std::to_string(max_bytes) +
+                          " bytes but its file system has " + std::to_string(free) +
+                          " bytes free; free space, write it elsewhere, or use a shorter --horizon or a larger --dt");
+}
+
 namespace {
 std::string& command_line_store() {
   static std::string line;
@@ -113,6 +124,9 @@ int with_json_on_error(const char* command, const std::string& json_path, const 
     using Kind = core::InputError::Kind;
     // A refused output path gets nothing written into it, not even this report.
     if (e.kind() != Kind::kOutputPath) write(e.kind() == Kind::kUsage ? "usage_error" : "bad_input", e.what());
+    throw;
+  } catch (const core::Interrupted& e) {  // SIGINT/SIGTERM before the command had an answer
+    write("interrupted", e.what());
     throw;
   } catch (const std::exception& e) {
     write("internal_error", e.what());

@@ -17,6 +17,11 @@ namespace nadir::app {
 /// Throws sim::InputError naming the path when it cannot be written.
 void write_text_atomic(const std::string& path, const std::string& text);
 
+/// Refuses (sim::InputError, exit 3) an output `flag` = `path` of up to `max_bytes` bytes when
+/// the file system of a regular file's folder has less free space (devices and pipes: no check).
+/// Called before the work, so a run is not spent on an output that cannot be written.
+void check_free_space(const std::string& flag, const std::string& path, long long max_bytes);
+
 /// Remembers the process's command line (main() calls this first) for the reports' "reproduce".
 void set_command_line(int argc, const char* const* argv);
 /// The command line and the digests of the files the problem reads, for an HTML report.

@@ -16,6 +16,7 @@
 
 #include <unistd.h>
 
+#include "nadir/core/error.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/risk.hpp"
 #include "grid.hpp"
@@ -463,13 +464,17 @@ void describe_critical_scenario(const Problem& problem, BisectSummary& s) {
   s.metrics = simulate_metrics(*checker, sim::LaneJob{s.critical_scenario, s.mu_star});
 }
 
-CriticalResponse critical_response(const Problem& problem, const BisectSummary& s, const BisectOptions& options) {
+CriticalResponse critical_response(const Problem& problem, const BisectSummary& s, const BisectOptions& options,
+                                   const std::atomic<bool>* stop) {
   CriticalResponse c;
   const bool critical = s.critical_scenario >= 0;
   c.scenario = critical ? s.critical_scenario : 0;
   c.mu = critical ? s.mu_star : (s.status == BisectStatus::kInfeasibleAtZero ? 0.0 : options.mu_max);
-  const auto checker = problem.make_checker();
-  c.response = simulate_trajectory(*checker, sim::LaneJob{c.scenario, c.mu});
+  CheckOptions co = problem.check;
+  co.stop = stop;
+  const Checker checker(problem.build.model, *problem.program, *problem.scenarios, co);
+  c.response = simulate_trajectory(checker, sim::LaneJob{c.scenario, c.mu});
+  if (c.response.verdict.interrupted()) throw core::Interrupted();
   return c;
 }
 

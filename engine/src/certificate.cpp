@@ -7,6 +7,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "nadir/core/error.hpp"
 #include "nadir/core/format.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/worst.hpp"
@@ -73,7 +74,7 @@ struct Certifier {
   long N;
 
   Certifier(const Problem& p, const CertificateOptions& o)
-      : pb(p), opt(o), view(stl::view(*p.program)), dag(view, p.steps), ts(detail::build_terms(p, dag, o.checkpoints)),
+      : pb(p), opt(o), view(stl::view(*p.program)), dag(view, p.steps), ts(detail::build_terms(p, dag, o.checkpoints, o.stop)),
         eps(p.options.eps), N(p.steps) {
     codec.nodes = static_cast<long>(view.nodes.size());
     codec.subs = ts.max_terms;
@@ -114,6 +115,7 @@ struct Certifier {
       const Tagged r = dag.run([&](int node, long lo, long hi, Tagged* out) {
         const detail::PredTerms& pt = ts.terms[static_cast<std::size_t>(node)][static_cast<std::size_t>(g)];
         for (long k = lo; k <= hi; ++k) {
+          if ((k & 4095) == 0) core::throw_if_stopped(opt.stop);
           const bool end = pt.use_end && k == N;
           const auto& list = end ? pt.end : pt.main;
           const long kr = end ? N - 1 : k;
@@ -151,6 +153,7 @@ struct Certifier {
       for (int g = 0; g < ts.instances; ++g) {
         const detail::PredTerms& pt = ts.terms[i][static_cast<std::size_t>(g)];
         for (long k = lo; k <= hi; ++k) {
+          if ((k & 4095) == 0) core::throw_if_stopped(opt.stop);
           const bool end = pt.use_end && k == N;
           const auto& list = end ? pt.end : pt.main;
           const long kr = end ? N - 1 : k;
@@ -284,7 +287,7 @@ CertificateSummary certify(const Problem& pb, const CertificateOptions& opt) {
   std::vector<double> zgain(static_cast<std::size_t>(L));            // max_k γ_u of z_ℓ over [0, Kc]
   std::vector<double> zv(static_cast<std::size_t>(L) * static_cast<std::size_t>(L));  // Γ_{zℓ,ℓ'}(Kc)
   {
-    const sim::ImpulseOptions io = detail::impulse_options(pb, 1);
+    const sim::ImpulseOptions io = detail::impulse_options(pb, 1, opt.stop);
     tbb::parallel_for(0, L, [&](int l) {
       const sim::OutputFunctional f = detail::make_functional(md, pb.dt, -1, 0.0, 0.0, l, 1.0, false);
       const sim::ImpulseBounds b = sim::l1_bounds(md, io, f, 0, Kc);

@@ -302,8 +302,8 @@ CheckResult run_cvode(CvodeWorker& wk, const Checker& ch, const sim::LaneJob& jo
 class RecordingObserver final : public sim::StepObserver {
  public:
   RecordingObserver(const stl::Program& program, int m, int channels, double eps, Trajectory* t,
-                    CheckResult& result)
-      : mon_(program, m, 1), m_(m), channels_(channels), eps_(eps), traj_(t), result_(result) {}
+                    CheckResult& result, const std::atomic<bool>* stop)
+      : mon_(program, m, 1), m_(m), channels_(channels), eps_(eps), traj_(t), result_(result), stop_(stop) {}
   void begin_block(long, std::span<const sim::LaneJob>) override { mon_.reset(1); }
   void on_sample(const sim::SampleBlock& b) override {
     mon_.push(b.signals, b.stride, b.active);
@@ -317,9 +317,11 @@ class RecordingObserver final : public sim::StepObserver {
     if (b.w)
       for (int c = 0; c < channels_; ++c) t.w.push_back(b.w[c * b.stride]);
   }
-  bool lane_decided(int) const override { return false; }
+  // Only the stop flag ends a recorded run early (checked every few samples by the lanes).
+  bool lane_decided(int) const override { return stop_ && stop_->load(std::memory_order_relaxed); }
   void end_lane(int lane, long, sim::LaneEnd how, long samples) override {
     result_ = verdict_of(mon_, lane, eps_, how, samples);
+    if (how == sim::LaneEnd::kDecided) result_.status = CheckStatus::kInterrupted;
     if (how != sim::LaneEnd::kDiverged) subformulas = mon_.subformula_values(lane);
   }
   void move_lane(int src, int dst) override { mon_.move_lane(src, dst); }
@@ -332,6 +334,7 @@ class RecordingObserver final : public sim::StepObserver {
   double eps_;
   Trajectory* traj_;
   CheckResult& result_;
+  const std::atomic<bool>* stop_;
 };
 
 // Streams lane 0's samples of a one-lane block into a metrics accumulator (no monitor).
@@ -431,7 +434,7 @@ TrajectoryResult run_to_end(const Checker& checker, const sim::LaneJob& job, boo
   const sim::LaneSimulator* sim1 = checker.lane_simulator();
   auto ws = sim1->make_workspace();
   RecordingObserver obs(checker.program(), md.m, md.channels(), checker.options().eps, traj,
-                        out.verdict);
+                        out.verdict, checker.options().stop);
   sim1->run_block(*ws, checker.source(), 0, std::span<const sim::LaneJob>(&job, 1), obs);
   out.subformula_rho = obs.subformulas;
   return out;

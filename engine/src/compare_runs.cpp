@@ -42,6 +42,7 @@ Built build(const ProblemOptions& base, double dt, double hold, Integrator integ
     o.scenarios = 1;
     o.scenarios_file.clear();
   }
+  o.stop = stop;  // the integrator probes (core::Interrupted)
   Built b;
   b.pb = std::make_unique<Problem>(make_problem(o));
   if (held) {

@@ -6,6 +6,7 @@
 #include <random>
 #include <sstream>
 
+#include "nadir/core/error.hpp"
 #include "nadir/core/format.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/worst.hpp"
@@ -70,8 +71,9 @@ class Falsifier {
     codec_.subs = std::max(1, md_.lines);
     co_ = pb.check;
     co_.euler.linear_only = o.linear_only;
+    co_.stop = o.stop;
     // The discrete model the Checker simulates: forward Euler, or exp-euler's Φ, Γ_u, Γ_v.
-    io_ = detail::impulse_options(pb, 2048);
+    io_ = detail::impulse_options(pb, 2048, o.stop);
     if (io_.exponential) {
       Abar_ = io_.exponential->Phi;
       Bu_ = io_.exponential->Gamma_u;
@@ -82,6 +84,14 @@ class Falsifier {
       Bv_ = pb.dt * md_.B_v;
     }
     chans_ = pb.active_channels();
+    // Memory of the search, O(N): the state trajectory of an adjoint step ((N + 1) × nx doubles),
+    // its gradient and the best and the candidate disturbance (N × channels doubles each), alive
+    // together. Refused with the sizes, never bad_alloc.
+    const double n1 = static_cast<double>(N_) + 1.0;
+    require_memory(8.0 * n1 * (static_cast<double>(md_.nx) + 3.0 * nc_),
+                   "the falsifier's trajectories and witnesses (" + std::to_string(N_) + " steps of " +
+                       std::to_string(md_.nx) + " states and " + std::to_string(nc_) + " channels)",
+                   "use a shorter --horizon or a larger --dt, or --no-falsify");
   }
 
   FalsifierSummary run();
@@ -128,6 +138,8 @@ class Falsifier {
     for (std::size_t i = 0; i < mus.size(); ++i) jobs[i] = sim::LaneJob{scen[i], mus[i]};
     std::vector<CheckResult> res(mus.size());
     checker.check(jobs, res);
+    // A stopped simulation's verdict is not one: leave before it is counted.
+    core::throw_if_stopped(opt_.stop);
     sims_ += static_cast<long>(mus.size());
     for (std::size_t i = 0; i < res.size(); ++i) note(mus[i], res[i]);
     return res;
@@ -198,6 +210,7 @@ class Falsifier {
     t.x.assign(static_cast<std::size_t>(N_ + 1) * static_cast<std::size_t>(nx), 0.0);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(nx), nxt(nx), wk(nc_), v(md_.lines);
     for (long k = 0; k < N_; ++k) {
+      if ((k & 4095) == 0) core::throw_if_stopped(opt_.stop);
       for (int c = 0; c < nc_; ++c) wk[c] = w[static_cast<std::size_t>(k * nc_ + c)];
       nxt.noalias() = Abar_ * x;
       nxt.noalias() += Bu_ * (mu * wk);
@@ -306,6 +319,7 @@ class Falsifier {
     }
     (void)nx;
     for (long j = jtop - 1; j >= 0; --j) {
+      if ((j & 4095) == 0) core::throw_if_stopped(opt_.stop);
       const Eigen::RowVectorXd gj = lam * Bu_;
       for (int c = 0; c < nc_; ++c) grad[static_cast<std::size_t>(j * nc_ + c)] = gj[c];
       lam = jac_t(j, lam);
@@ -370,7 +384,7 @@ FalsifierSummary Falsifier::run() {
   }
   if (best.hi > 0.0) {
     // ---- phase 1: sign patterns of the linear worst cases of the tightest predicates ----
-    detail::TermSet ts = detail::build_terms(pb_, dag_, 16);
+    detail::TermSet ts = detail::build_terms(pb_, dag_, 16, opt_.stop);
     const auto cands = detail::linear_candidates(pb_, dag_, ts);
     const sim::ImpulseOptions& io = io_;
     int used = 0;

@@ -36,14 +36,15 @@ std::string euler_unusable(const sim::EulerStability& st) {
 
 }  // namespace
 
-sim::StepAdviceOptions advice_options(double dt) {
+sim::StepAdviceOptions advice_options(double dt, const std::atomic<bool>* stop) {
   sim::StepAdviceOptions ao;
   ao.dt = std::max(dt, sim::kStiffEulerStep);
+  ao.stop = stop;
   return ao;
 }
 
 IntegratorChoice choose_integrator(const sim::LureModel& model, const sim::EulerStability& st,
-                                   const sim::StepAdvice* advice) {
+                                   const sim::StepAdvice* advice, const std::atomic<bool>* stop) {
   IntegratorChoice c;
   const std::string why_not_euler = euler_unusable(st);
   if (why_not_euler.empty()) {
@@ -65,7 +66,7 @@ IntegratorChoice choose_integrator(const sim::LureModel& model, const sim::Euler
   std::optional<sim::StepAdvice> own;
   if (!advice) {
     try {
-      own = sim::step_advice(model, advice_options(st.dt));
+      own = sim::step_advice(model, advice_options(st.dt, stop));
       advice = &*own;
     } catch (const sim::InputError& e) {
       c.integrator = Integrator::kCvode;

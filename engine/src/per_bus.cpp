@@ -3,6 +3,8 @@
 
 #include <chrono>
 
+#include "nadir/core/error.hpp"
+
 namespace nadir::engine {
 
 std::vector<PerBusRow> per_bus_step(const ProblemOptions& base, std::span<const int> buses,
@@ -23,7 +25,14 @@ std::vector<PerBusRow> per_bus_step(const ProblemOptions& base, std::span<const 
     o.scenario_kind = ScenarioKind::kProfile;
     o.profile = "step";
     o.buses = {bus};
-    const Problem pb = make_problem(o);
+    o.stop = stop;
+    std::optional<Problem> built;
+    try {
+      built.emplace(make_problem(o));
+    } catch (const core::Interrupted&) {  // in the integrator probes: this bus is not finished
+      break;
+    }
+    const Problem& pb = *built;
     const auto checker = pb.make_checker();
     BisectOptions bo = options;
     bo.validation_scenarios = 0;
@@ -51,6 +60,7 @@ PerBusSummary per_bus(const ProblemOptions& base, std::span<const int> buses, co
   out.interrupted = stop && stop->load();
   if (!out.rows.empty()) {
     ProblemOptions first = base;
+    first.stop = nullptr;  // a finished row's problem: its probes completed once already
     first.scenario_kind = ScenarioKind::kProfile;
     first.profile = "step";
     first.buses = {out.rows.front().bus};

@@ -9,6 +9,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "nadir/core/error.hpp"
 #include "nadir/core/format.hpp"
 #include "nadir/engine/bisect.hpp"
 #include "nadir/engine/case_summary.hpp"
@@ -68,7 +69,7 @@ std::unique_ptr<Checker> Problem::make_checker() const {
   return std::make_unique<Checker>(build.model, *program, *scenarios, check);
 }
 
-TrajectoryResult simulate(const Problem& pb, long scenario, double mu) {
+TrajectoryResult simulate(const Problem& pb, long scenario, double mu, const std::atomic<bool>* stop) {
   if (scenario >= pb.Q)
     throw InputError("--scenario " + std::to_string(scenario) + ": the scenario set has only " + std::to_string(pb.Q) +
                      " scenarios (0 … " + std::to_string(pb.Q - 1) + ")");
@@ -80,7 +81,12 @@ TrajectoryResult simulate(const Problem& pb, long scenario, double mu) {
                                    core::significant(pb.horizon, 6) + " s at dt = " +
                                    core::significant(pb.dt, 6) + " s)",
                  "use a shorter --horizon or a larger --dt");
-  return simulate_trajectory(*pb.make_checker(), sim::LaneJob{scenario, mu});
+  CheckOptions co = pb.check;
+  co.stop = stop;
+  const Checker checker(pb.build.model, *pb.program, *pb.scenarios, co);
+  TrajectoryResult r = simulate_trajectory(checker, sim::LaneJob{scenario, mu});
+  if (r.verdict.interrupted()) throw core::Interrupted();
+  return r;
 }
 
 namespace {
@@ -208,6 +214,7 @@ Problem make_problem(const ProblemOptions& options) {
   options.validate();
   Problem pb;
   pb.options = options;
+  pb.options.stop = nullptr;  // used below only: the flag may not outlive this call
   if (pb.options.spec.empty()) pb.options.spec = default_spec_name(options);
   pb.kase = sim::load_case(options.case_name, options.sidecar);
 
@@ -239,7 +246,7 @@ Problem make_problem(const ProblemOptions& options) {
   if (options.integrator == Integrator::kAuto) {
     // The one rule (integrator_choice.hpp, docs/model.md "Which integrator"), stated in every
     // report: a request of --integrator auto, or a case that names no integrator.
-    const IntegratorChoice ch = choose_integrator(md, pb.stability);
+    const IntegratorChoice ch = choose_integrator(md, pb.stability, nullptr, options.stop);
     pb.options.integrator = ch.integrator;
     pb.integrator_reason = ch.reason;
     std::ostringstream s;

@@ -63,8 +63,10 @@ const char* to_string(ScreenStatus status) {
 
 // ---- One point -----------------------------------------------------------------------------
 
-Problem make_point_problem(const ProblemOptions& base, const PointSet& points, long p) {
+Problem make_point_problem(const ProblemOptions& base, const PointSet& points, long p,
+                           const std::atomic<bool>* stop) {
   ProblemOptions o = base;
+  o.stop = stop;
   o.spec = points.spec(p, base.spec);
   for (auto& s : points.settings(p)) o.settings.push_back(std::move(s));
   return make_problem(o);
@@ -108,7 +110,11 @@ PointResult screen_point(const ProblemOptions& base, const PointSet& points, lon
 
   std::optional<Problem> pb;
   try {
-    pb.emplace(make_point_problem(base, points, p));
+    pb.emplace(make_point_problem(base, points, p, stop));
+  } catch (const core::Interrupted&) {  // in the integrator probes: the point is not finished
+    r.status = PointStatus::kInterrupted;
+    r.wall_seconds = wall();
+    return r;
   } catch (const sim::NoEquilibriumError& e) {
     r.status = PointStatus::kNoEquilibrium;
     r.message = e.what();

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "nadir/engine/error.hpp"
 #include "worst_internal.hpp"
@@ -202,8 +203,9 @@ PredForm pred_form(const stl::ViewPredicate& p, const std::vector<std::string>& 
   return f;
 }
 
-sim::ImpulseOptions impulse_options(const Problem& pb, int max_checkpoints) {
+sim::ImpulseOptions impulse_options(const Problem& pb, int max_checkpoints, const std::atomic<bool>* stop) {
   sim::ImpulseOptions io;
+  io.stop = stop;
   io.dt = pb.dt;
   io.hold_steps = pb.hold_steps;
   io.channels = pb.active_channels();
@@ -260,7 +262,7 @@ std::string predicate_text(const stl::ViewPredicate& p, const std::vector<std::s
   return s.str();
 }
 
-TermSet build_terms(const Problem& pb, const DagEval& dag, int checkpoints) {
+TermSet build_terms(const Problem& pb, const DagEval& dag, int checkpoints, const std::atomic<bool>* stop) {
   const sim::LureModel& md = pb.build.model;
   const stl::ProgramView& view = dag.view();
   const long N = pb.steps;
@@ -350,7 +352,21 @@ TermSet build_terms(const Problem& pb, const DagEval& dag, int checkpoints) {
       ts.max_terms = std::max(ts.max_terms, static_cast<int>(pt.main.size() + pt.end.size()));
     }
   }
-  const sim::ImpulseOptions io = impulse_options(pb, checkpoints);
+  const sim::ImpulseOptions io = impulse_options(pb, checkpoints, stop);
+  // Memory, before any of it is taken: each functional keeps its gain at every sample it needs
+  // (≤ N + 1 doubles), and with a hold H > 1 each running l1_bounds its prefix sums ((N + 2) ×
+  // channels doubles; one per worker thread). A huge horizon is refused here with the sizes,
+  // never with bad_alloc.
+  {
+    const double n1 = static_cast<double>(N) + 2.0;
+    const double workers = std::min<double>(static_cast<double>(ts.functionals.size()),
+                                            static_cast<double>(tbb::this_task_arena::max_concurrency()));
+    const double prefix = pb.hold_steps > 1 ? workers * n1 * static_cast<double>(pb.active_channels().size()) : 0.0;
+    require_memory(8.0 * (static_cast<double>(ts.functionals.size()) * n1 + prefix),
+                   "the worst case's table of impulse-response gains (" + std::to_string(ts.functionals.size()) +
+                       " linear outputs over " + std::to_string(N) + " steps)",
+                   "use a shorter --horizon or a larger --dt");
+  }
   tbb::parallel_for(std::size_t{0}, ts.functionals.size(), [&](std::size_t j) {
     Functional& F = ts.functionals[j];
     F.bounds = sim::l1_bounds(md, io, F.f, F.klo, F.khi);

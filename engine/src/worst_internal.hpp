@@ -69,8 +69,10 @@ sim::OutputFunctional make_functional(const sim::LureModel& md, double dt, int g
                                       int line, double sz, bool end);
 
 /// Impulse-response options of the problem's discrete model: its Δt, hold and channels, and for
-/// exp-euler its Φ, Γ_v, Γ_u (computed here once); the Euler recursion otherwise.
-sim::ImpulseOptions impulse_options(const Problem& pb, int max_checkpoints);
+/// exp-euler its Φ, Γ_v, Γ_u (computed here once); the Euler recursion otherwise. `stop` is
+/// polled by the recursions (core::Interrupted).
+sim::ImpulseOptions impulse_options(const Problem& pb, int max_checkpoints,
+                                    const std::atomic<bool>* stop = nullptr);
 
 /// One linear term of a predicate: value(k) = c0 + mult·F(k'), F = functionals[functional].
 struct Term {
@@ -100,7 +102,7 @@ struct TermSet {
   int max_terms = 1;                          ///< largest main + end count (tag packing)
   int instances = 1;
 };
-TermSet build_terms(const Problem& pb, const DagEval& dag, int checkpoints);
+TermSet build_terms(const Problem& pb, const DagEval& dag, int checkpoints, const std::atomic<bool>* stop = nullptr);
 
 /// Tag packing: (k, node, sub) ↔ one integer.
 struct TagCodec {

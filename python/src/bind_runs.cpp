@@ -99,13 +99,17 @@ PySimulation run_simulate(engine::ProblemOptions o, long scenario, double mu, in
   PySimulation r;
   r.scenario = scenario;
   r.mu = mu;
+  // Ctrl-C sets the flag the integrator probes and the simulation poll (every few samples): the
+  // run ends at once and the KeyboardInterrupt is raised (a cut trajectory is no result).
+  std::atomic<bool> stop{false};
+  o.stop = &stop;
   run_released(
       [&] {
         auto pb = std::make_shared<engine::Problem>(engine::make_problem(o));
-        r.tr = engine::simulate(*pb, scenario, mu);
+        r.tr = engine::simulate(*pb, scenario, mu, &stop);
         r.pb = std::move(pb);
       },
-      nullptr, {}, OnInterrupt::kRaise);
+      &stop, {}, OnInterrupt::kRaise);
   warn_all(r.pb->warnings);
   return r;
 }
@@ -221,6 +225,7 @@ PyBisect run_bisect(engine::ProblemOptions o, engine::BisectOptions bo, bool thr
   PyBisect r;
   r.thresholds = thresholds;
   std::atomic<bool> stop{false};
+  o.stop = &stop;  // make_problem's integrator probes too (a stop there raises KeyboardInterrupt)
   Progress prog;
   std::function<void()> tick;
   if (!progress.is_none())

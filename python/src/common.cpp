@@ -6,6 +6,7 @@
 #include <mutex>
 #include <thread>
 
+#include "nadir/core/error.hpp"
 #include "nadir/engine/error.hpp"
 
 namespace nadir::python {
@@ -149,6 +150,18 @@ bool run_released(const std::function<void()>& work, std::atomic<bool>* stop,
     }
   }
   worker.join();
+  if (failure && caught) {
+    // The stop flag this exception set ended work that has no partial result (make_problem's
+    // integrator probes, a simulation): the KeyboardInterrupt is the outcome, in either mode.
+    bool stopped = false;
+    try {
+      std::rethrow_exception(failure);
+    } catch (const core::Interrupted&) {
+      stopped = true;
+    } catch (...) {
+    }
+    if (stopped) throw std::move(*caught);
+  }
   if (failure) std::rethrow_exception(failure);
   if (tick_failure) std::rethrow_exception(tick_failure);
   if (caught) {

@@ -42,8 +42,9 @@ OnInterrupt on_interrupt_from_string(const std::string& text);
 /// `tick` (e.g. a progress callback). The first Python exception of either sets `*stop` (when
 /// given: the engine polls it and ends early) and is kept; once `work` has returned, a
 /// KeyboardInterrupt is dropped under OnInterrupt::kReturn and re-raised otherwise, any other
-/// exception is re-raised. An exception thrown by `work` is re-thrown here (with the GIL held).
-/// Returns true when a KeyboardInterrupt arrived.
+/// exception is re-raised. An exception thrown by `work` is re-thrown here (with the GIL held),
+/// except core::Interrupted after a KeyboardInterrupt: the work had no partial result, and the
+/// KeyboardInterrupt is raised in either mode. Returns true when a KeyboardInterrupt arrived.
 bool run_released(const std::function<void()>& work, std::atomic<bool>* stop,
                   const std::function<void()>& tick, OnInterrupt on_interrupt);
 

@@ -164,6 +164,36 @@ def test_ctrl_c_with_on_interrupt_raise_propagates_keyboard_interrupt():
     assert latency < 3.0
 
 
+_LONG_SIMULATE = textwrap.dedent("""
+    import sys, time, nadir
+    print("start", flush=True)
+    try:
+        nadir.simulate("ieee9", 0.1, horizon=float(sys.argv[1]), integrator="cvode")
+    except KeyboardInterrupt:
+        print("raised", time.monotonic(), flush=True)
+        sys.exit(0)
+    print("returned", time.monotonic(), flush=True)
+""")
+
+
+def test_ctrl_c_stops_a_long_simulate_with_keyboard_interrupt():
+    # CVODE over 2 h of ieee9 at 5 ms outputs: minutes of work. The stop flag is polled at every
+    # sample, so Ctrl-C raises KeyboardInterrupt about 50 ms later, not when the run ends.
+    p = subprocess.Popen([sys.executable, "-W", "ignore", "-c", _LONG_SIMULATE, "7200"],
+                         stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "start"
+    time.sleep(2.0)
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=300)
+    assert p.returncode == 0, out
+    fields = out.split()
+    assert fields[0] == "raised", out
+    latency = float(fields[1]) - sent
+    print(f"SIGINT to KeyboardInterrupt in simulate: {latency:.3f} s")
+    assert latency < 3.0, f"KeyboardInterrupt took {latency:.2f} s to stop the simulation"
+
+
 # ieee9 over 60 s on one thread: a call of about half a second on an idle machine (1.3 s at load 3.5).
 GIL_SCENARIOS = 600
 

@@ -194,11 +194,14 @@ void bracket_table(Page& p, const std::string& w, bool with_q, const std::string
               " (worst case over every ‖w‖∞ ≤ 1, beside the sampled answer)";
   t.header = {"bound", "μ (p.u.)", "MW per bus", "what it is"};
   t.rows.push_back({Page::text("μ_cert, linear model"), p.num(w + "/mu_cert_linear/mu"), p.num(w + "/mu_cert_linear/mu_mw"),
-                    Page::text("certified lower bound for the linearised Euler model")});
+                    Page::text("certified lower bound for the linearised Euler model (floating-point arithmetic with stated "
+                               "margins, not interval arithmetic)")});
   t.rows.push_back({Page::text("μ_cert, Lur'e model"), p.num(w + "/mu_cert_lure/mu"), p.num(w + "/mu_cert_lure/mu_mw"),
-                    Page::text("certified lower bound for the model nadir simulates (sector bound, small gain)")});
+                    Page::text("certified lower bound for the model nadir simulates (sector bound, small gain; floating-point "
+                               "arithmetic with stated margins, not interval arithmetic)")});
   t.rows.push_back({Page::text("μ_fals"), p.num(w + "/mu_fals/mu"), Page::text(""),
-                    Page::text("a witness disturbance breaks the spec here: a proven upper bound")});
+                    Page::text("a witness disturbance breaks the spec here, as nadir's own simulator and monitor compute it "
+                               "in floating point: an upper bound on the robust μ")});
   if (with_q)
     t.rows.push_back({Page::text("μ*_Q"), p.num(q_pointer), Page::text(""),
                       Page::text("the largest μ every sampled scenario withstands (not a worst case)")});

@@ -91,6 +91,13 @@ std::string trajectory_csv(const engine::Problem& pb, const engine::Trajectory& 
   return s.str();
 }
 
+long long trajectory_csv_max_bytes(const engine::Problem& pb) {
+  const auto& md = pb.build.model;
+  const long long columns = 2LL + 2LL * md.m + static_cast<long long>(pb.active_channels().size());
+  const long long header = 64LL * columns;  // "f_<bus>" names: far below 64 characters each
+  return header + (static_cast<long long>(pb.steps) + 1) * (25 * columns + 1);
+}
+
 std::string simulate_svg(const engine::Problem& pb, long scenario, double mu, const engine::TrajectoryResult& tr) {
   return plot::simulate_figure(response_data(pb, tr, mu, disturbance_name(pb, scenario))).svg();
 }

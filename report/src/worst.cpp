@@ -67,6 +67,9 @@ std::string digits17(double x) {
 }
 
 std::string worst_text(const engine::Problem& pb, const engine::WorstSummary& w, std::optional<double> mu_q, long Q) {
+  if (w.interrupted)
+    return "\nworst case over every disturbance ‖w‖∞ ≤ 1: interrupted (SIGINT/SIGTERM) before it "
+           "finished; no bound is reported\n";
   const double base = pb.build.model.base_mva;
   const bool falsified = w.falsifier_ran;
   std::ostringstream s;
@@ -89,6 +92,8 @@ std::string worst_text(const engine::Problem& pb, const engine::WorstSummary& w,
     << "\n      binding: " << binding_line(pb, w.linear.binding) << cert_note(w.linear) << "\n";
   s << "  μ_cert(Lur'e)   = " << mu_col(w.lure.mu) << "certified: every ‖w‖∞ ≤ 1 meets the spec for μ ≤ this (z̄' = "
     << fmt(w.lure.zbar) << " rad)\n      binding: " << binding_line(pb, w.lure.binding) << cert_note(w.lure) << "\n";
+  s << "      (certified in floating-point arithmetic with stated relative margins, μ_cert × (1 − "
+    << engine::CertificateOptions{}.safety << "), not interval arithmetic: docs/worst-case.md)\n";
   if (falsified) {
     const auto& fz = w.falsifier;
     if (fz.found) {
@@ -128,6 +133,13 @@ std::string worst_text(const engine::Problem& pb, const engine::WorstSummary& w,
 
 Json worst_json(const engine::Problem& pb, const engine::WorstSummary& w) {
   Json j;
+  if (w.interrupted) {  // nothing of an unfinished pipeline is a bound
+    j["status"] = "interrupted";
+    return j;
+  }
+  j["certificate_arithmetic"] = "floating point with stated relative margins (mu_cert x (1 - " +
+                                core::shortest(engine::CertificateOptions{}.safety) +
+                                "), sector bound x (1 + 1e-12) + 1e-14), not interval arithmetic";
   j["mu_cert_linear"] = cert_json(pb, w.linear);
   j["mu_cert_lure"] = cert_json(pb, w.lure);
   if (w.falsifier_ran) {
@@ -164,6 +176,11 @@ std::string worst_command_text(const engine::Problem& pb, const engine::WorstSum
   std::ostringstream out;
   out << problem_text(pb) << "\n";
   out << worst_text(pb, w, w.mu_star_q, pb.Q);
+  if (w.interrupted && w.bisect) {
+    out << "μ*_Q (Q = " << pb.Q << "): " << engine::to_string(w.bisect->status);
+    if (w.mu_star_q) out << ", " << fmt(*w.mu_star_q) << " p.u.";
+    out << "\n";
+  }
   if (w.falsifier_ran && w.falsifier.found) {
     out << "replay: nadir simulate";
     for (const auto& a : {"--case " + o.case_name, "--spec " + o.spec}) out << " " << a;
@@ -181,7 +198,7 @@ std::string worst_command_text(const engine::Problem& pb, const engine::WorstSum
 Json worst_command_json(const engine::Problem& pb, const engine::WorstSummary& w, const std::string& witness_file) {
   Json j;
   j["command"] = "worst";
-  j["status"] = "ok";
+  j["status"] = w.interrupted ? "interrupted" : "ok";
   j["worst"] = worst_json(pb, w);
   if (w.bisect) {
     j["mu_star_q"] = w.mu_star_q ? Json(*w.mu_star_q) : Json(nullptr);

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <string>
 
+#include "nadir/core/error.hpp"
 #include "nadir/sim/error.hpp"
 
 namespace nadir::sim {
@@ -56,12 +57,15 @@ Discrete discretise(const LureModel& md, const ImpulseOptions& o) {
 }
 
 // Iterates p_i (row vectors): p_0 = r1, p_1 = r0 + r1Ā, p_{i+1} = p_i Ā, calling visit(i, p_i).
+// Polls `stop` every 4096 samples (a few hundred µs of work even for large models).
 template <class Visit>
-void impulse(const Discrete& d, const OutputFunctional& out, long last, Visit&& visit) {
+void impulse(const Discrete& d, const OutputFunctional& out, long last, const std::atomic<bool>* stop,
+             Visit&& visit) {
   const Eigen::Index nx = d.Abar.rows();
   Eigen::RowVectorXd p = out.r1.size() ? Eigen::RowVectorXd(out.r1.transpose()) : Eigen::RowVectorXd::Zero(nx);
   Eigen::RowVectorXd next(nx);
   for (long i = 0; i <= last; ++i) {
+    if ((i & 4095) == 0) core::throw_if_stopped(stop);
     visit(i, p);
     if (i == 0) {
       next = p * d.Abar;
@@ -103,7 +107,7 @@ ImpulseBounds l1_bounds(const LureModel& model, const ImpulseOptions& options, c
   double run_u = 0.0;                               // H = 1: running Σ ‖p_i B̄_u‖₁
   std::vector<double> P;                            // H > 1: prefix sums P(i) = Σ_{i' < i} p_i' B̄_u
   if (H > 1) P.assign(static_cast<std::size_t>(k_hi + 2) * static_cast<std::size_t>(nch), 0.0);
-  impulse(d, out, k_hi, [&](long i, const Eigen::RowVectorXd& p) {
+  impulse(d, out, k_hi, options.stop, [&](long i, const Eigen::RowVectorXd& p) {
     hu.noalias() = p * d.Bu;
     hv.noalias() = p * d.Bv;
     gv += hv.transpose().cwiseAbs();
@@ -162,7 +166,7 @@ std::vector<double> worst_sign_pattern(const LureModel& model, const ImpulseOpti
   // Coefficient of w_j (j = k − i) summed over its hold block.
   std::vector<double> coef(static_cast<std::size_t>(steps / H + 1) * static_cast<std::size_t>(nch), 0.0);
   Eigen::RowVectorXd hu(nch);
-  impulse(d, out, k, [&](long i, const Eigen::RowVectorXd& p) {
+  impulse(d, out, k, options.stop, [&](long i, const Eigen::RowVectorXd& p) {
     hu.noalias() = p * d.Bu;
     const long blk = (k - i) / H;
     for (Eigen::Index c = 0; c < nch; ++c) coef[static_cast<std::size_t>(blk) * static_cast<std::size_t>(nch) + static_cast<std::size_t>(c)] += hu[c];

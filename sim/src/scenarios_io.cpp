@@ -29,6 +29,7 @@
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/output_file.hpp"
 #include "nadir/sim/scenarios.hpp"
+#include "nadir/core/error.hpp"
 #include "nadir/core/format.hpp"
 
 namespace nadir::sim {
@@ -518,7 +519,7 @@ std::unique_ptr<ScenarioSource> read_scenarios_file(const std::string& path, int
 }
 
 void write_scenarios_npy(const std::string& path, const ScenarioSource& source, long first,
-                         long count) {
+                         long count, const std::atomic<bool>* stop) {
   check_write_range(source, first, count);
   const long n = source.steps();
   const int c = source.channels();
@@ -533,6 +534,7 @@ void write_scenarios_npy(const std::string& path, const ScenarioSource& source, 
   std::vector<double> buf(static_cast<std::size_t>(chunk) * c);
   for (long s = first; s < first + count; ++s)
     for (long k0 = 0; k0 < n; k0 += chunk) {
+      core::throw_if_stopped(stop);  // `out` then removes its temporary file
       const long len_k = std::min(chunk, n - k0);
       source.fill(s, k0, len_k, buf);
       out.write(std::string_view(reinterpret_cast<const char*>(buf.data()),
@@ -542,7 +544,7 @@ void write_scenarios_npy(const std::string& path, const ScenarioSource& source, 
 }
 
 void write_scenarios_csv(const std::string& path, const ScenarioSource& source, long first,
-                         long count) {
+                         long count, const std::atomic<bool>* stop) {
   check_write_range(source, first, count);
   const long n = source.steps();
   const int c = source.channels();
@@ -558,6 +560,7 @@ void write_scenarios_csv(const std::string& path, const ScenarioSource& source, 
   char num[64];
   for (long s = first; s < first + count; ++s)
     for (long k0 = 0; k0 < n; k0 += chunk) {
+      core::throw_if_stopped(stop);  // `out` then removes its temporary file
       const long len_k = std::min(chunk, n - k0);
       source.fill(s, k0, len_k, buf);
       text.clear();
@@ -597,10 +600,11 @@ long long scenario_file_bytes(const std::string& path, const ScenarioSource& sou
   return std::min(cap, 14 + 5 * c + mul(mul(count, n), row));
 }
 
-void write_scenarios(const std::string& path, const ScenarioSource& source, long first, long count) {
+void write_scenarios(const std::string& path, const ScenarioSource& source, long first, long count,
+                     const std::atomic<bool>* stop) {
   const bool npy = path.size() >= 4 && path.compare(path.size() - 4, 4, ".npy") == 0;
-  if (npy) write_scenarios_npy(path, source, first, count);
-  else write_scenarios_csv(path, source, first, count);
+  if (npy) write_scenarios_npy(path, source, first, count, stop);
+  else write_scenarios_csv(path, source, first, count, stop);
 }
 
 }  // namespace nadir::sim

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <span>
 
+#include "nadir/core/error.hpp"
 #include "nadir/core/format.hpp"
 #include "nadir/sim/cvode.hpp"
 #include "nadir/sim/error.hpp"
@@ -94,7 +95,8 @@ std::vector<std::vector<double>> run_scheme(const LureModel& md, bool exponentia
 }
 
 // f of every probe at t_j = j·dt by CVODE (tight tolerances, constant w: one segment).
-std::vector<std::vector<double>> run_cvode(const LureModel& md, double dt, long n, const std::vector<LaneJob>& jobs) {
+std::vector<std::vector<double>> run_cvode(const LureModel& md, double dt, long n, const std::vector<LaneJob>& jobs,
+                                           const std::atomic<bool>* stop) {
   CvodeOptions co;
   co.rtol = 1e-10;
   co.atol = 1e-12;
@@ -108,8 +110,9 @@ std::vector<std::vector<double>> run_cvode(const LureModel& md, double dt, long 
     const CvodeResult r = cv.run(dt, n, jobs[j].mu, w, n, [&](long, std::span<const double> x) {
       y.noalias() = md.C_y * Eigen::Map<const Eigen::VectorXd>(x.data(), md.nx);
       for (int g = 0; g < md.m; ++g) f[j].push_back(y[g] * (0.5 / std::numbers::pi));  // f − f_0 (Hz)
-      return true;
+      return !(stop && stop->load(std::memory_order_relaxed));
     });
+    core::throw_if_stopped(stop);
     if (r.status != CvodeStatus::kOk)
       throw InputError("step advice: the CVODE reference failed on probe " + std::to_string(j) + ": " + r.message);
   }
@@ -227,7 +230,7 @@ StepAdvice step_advice(const LureModel& md, const StepAdviceOptions& o) {
       a.probe_mu.push_back(jobs[j].mu);
     }
   }
-  const std::vector<std::vector<double>> ref = run_cvode(md, o.dt, n, jobs);
+  const std::vector<std::vector<double>> ref = run_cvode(md, o.dt, n, jobs, o.stop);
 
   a.exp_euler.scheme = "exp-euler";
   a.exp_euler.stable_dt = kInf;

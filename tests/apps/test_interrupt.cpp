@@ -311,4 +311,63 @@ TEST(Interrupt, SigintDuringCvodeRefinementsStopsWithinSeconds) {
   fs::remove_all(dir);
 }
 
+// Every long loop of every command polls the flag, not only the bisection's simulations: the
+// worst-case pipeline (certificates, falsifier), `bisect --with-worst` after its bisection, and
+// the scenario file --write-scenarios writes before the search. Before, `worst` had no handler
+// at all, `--with-worst` ran after the handler was removed (the signal killed the process), and
+// the scenario file was written before the handler was installed.
+TEST(Interrupt, SigintDuringWorstWritesInterruptedJsonAndExits130) {
+  const fs::path dir = fresh_dir("int_worst");
+  const fs::path json = dir / "worst.json", html = dir / "worst.html";
+  // ieee9 over 60 s: the certificates and the falsifier take about 20 s on an idle machine.
+  const Child c = spawn_nadir({"worst", "--case", "ieee9", "--json", json.string(), "--report", html.string()}, dir);
+  std::string err;
+  EXPECT_EQ(interrupt_soon(c, SIGINT, 1.0, 30.0, err), 130) << err;
+  ASSERT_TRUE(fs::exists(json)) << err;
+  const auto j = nlohmann::json::parse(slurp(json));
+  EXPECT_EQ(j["status"], "interrupted");
+  EXPECT_EQ(j["worst"]["status"], "interrupted");
+  EXPECT_FALSE(j["worst"].contains("mu_cert_lure")) << "no bound from an unfinished pipeline";
+  EXPECT_FALSE(fs::exists(html)) << "no report of an unfinished run";
+  EXPECT_NE(slurp(c.out).find("interrupted"), std::string::npos) << slurp(c.out);
+  expect_no_temporaries(dir);
+  fs::remove_all(dir);
+}
+
+TEST(Interrupt, SigtermDuringBisectWithWorstStopsTheWorstCaseAndExits130) {
+  const fs::path dir = fresh_dir("int_with_worst");
+  const fs::path json = dir / "result.json";
+  // One scenario without audit is bisected in seconds; the worst case after it (1800 s horizon)
+  // takes ~20 s. The signal goes 0.5 s after the debug line that says the worst case starts.
+  const Child c = spawn_nadir({"bisect", "--case", "ieee9", "--scenarios", "1", "--audit-points", "0",
+                               "--with-worst", "--log-level", "debug", "--json", json.string()},
+                              dir);
+  const auto t0 = Clock::now();
+  while (slurp(c.err).find("the worst case runs now") == std::string::npos &&
+         std::chrono::duration<double>(Clock::now() - t0).count() < 120.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::string err;
+  EXPECT_EQ(interrupt_soon(c, SIGTERM, 0.5, 30.0, err), 130) << err;
+  ASSERT_TRUE(fs::exists(json)) << err;
+  const auto j = nlohmann::json::parse(slurp(json));
+  EXPECT_EQ(j["status"], "ok") << "the bisection itself completed";
+  EXPECT_EQ(j["worst"]["status"], "interrupted");
+  expect_no_temporaries(dir);
+  fs::remove_all(dir);
+}
+
+TEST(Interrupt, SigintWhileWritingScenariosLeavesNoFileAndExits130) {
+  const fs::path dir = fresh_dir("int_write_scenarios");
+  const fs::path npy = dir / "scenarios.npy";
+  // 20 000 scenarios × 1000 steps × 12 channels: a 1.9 GB file, seconds of writing.
+  const Child c = spawn_nadir({"bisect", "--case", "ieee9", "--horizon", "5", "--scenarios", "20000",
+                               "--write-scenarios", npy.string()},
+                              dir);
+  std::string err;
+  EXPECT_EQ(interrupt_soon(c, SIGINT, 0.5, 30.0, err), 130) << err;
+  EXPECT_FALSE(fs::exists(npy)) << "a partial scenario file at the final path";
+  expect_no_temporaries(dir);
+  fs::remove_all(dir);
+}
+
 }  // namespace

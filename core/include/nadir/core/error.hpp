@@ -13,6 +13,7 @@
 // special cases engine::OptionError, sim::OutputPathError, sim::NoEquilibriumError) derive from
 // it: they say where the problem was found, for the few callers that must tell a bad file from a
 // bad option (the screen turns a case its settings broke into a row's status).
+#include <atomic>
 #include <stdexcept>
 #include <string>
 
@@ -32,5 +33,20 @@ class InputError : public std::runtime_error {
  private:
   Kind kind_;
 };
+
+/// A stop flag (SIGINT/SIGTERM in the CLI, KeyboardInterrupt in Python) ended a computation that
+/// has no partial answer of its own to return (a certificate, a falsifier, a scenario file being
+/// written, a probe of the integrator choice). Callers that own the flag catch it and report the
+/// documented interrupted status (CLI exit code 130); it is never bad input.
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted() : std::runtime_error("interrupted by a stop request (SIGINT/SIGTERM)") {}
+};
+
+/// Throws Interrupted when `stop` is set. Long loops call it every ~10⁴ elementary steps (well
+/// under the ~100 ms of work the interruption promise allows).
+inline void throw_if_stopped(const std::atomic<bool>* stop) {
+  if (stop != nullptr && stop->load(std::memory_order_relaxed)) throw Interrupted();
+}
 
 }  // namespace nadir::core

@@ -213,7 +213,8 @@ struct CriticalResponse {
   double mu = 0.0;
   TrajectoryResult response;
 };
+/// `stop` (may be null) is polled every few samples: once set, core::Interrupted is thrown.
 CriticalResponse critical_response(const Problem& problem, const BisectSummary& summary,
-                                   const BisectOptions& options);
+                                   const BisectOptions& options, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace nadir::engine

@@ -144,6 +144,8 @@ struct TrajectoryResult {
   CheckResult verdict;
   std::vector<double> subformula_rho;  ///< per named sub-formula, ρ at sample 0
 };
+/// With the checker's CheckOptions::stop set, a run ends within a few samples with verdict status
+/// kInterrupted (the trajectory then stops there).
 TrajectoryResult simulate_trajectory(const Checker& checker, const sim::LaneJob& job);
 /// The same without keeping the trajectory (verdict and sub-formula values only; memory O(1) in
 /// the horizon).

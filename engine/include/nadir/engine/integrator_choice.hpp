@@ -22,7 +22,7 @@ struct IntegratorChoice {
 /// The options of the step-advice probes for a step dt: probed at max(dt, sim::kStiffEulerStep),
 /// since a first-order scheme accurate at a step is accurate at every smaller one, and a probe at a
 /// microsecond step over the probes' 20 s would cost 10⁷ steps per run.
-sim::StepAdviceOptions advice_options(double dt);
+sim::StepAdviceOptions advice_options(double dt, const std::atomic<bool>* stop = nullptr);
 
 /// The rule, at the step stability.dt:
 ///   euler      forward Euler is stable, its largest stable step is at least sim::kStiffEulerStep
@@ -33,7 +33,8 @@ sim::StepAdviceOptions advice_options(double dt);
 ///   cvode      otherwise: neither fixed-step scheme is usable at dt.
 /// `advice` (step_advice with advice_options(stability.dt)) is computed here when null and the rule
 /// needs it (only when Euler is not usable: a few CVODE probe runs, about a second for ieee39).
+/// `stop` (may be null) is polled by those probes: core::Interrupted once set.
 IntegratorChoice choose_integrator(const sim::LureModel& model, const sim::EulerStability& stability,
-                                   const sim::StepAdvice* advice = nullptr);
+                                   const sim::StepAdvice* advice = nullptr, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace nadir::engine

@@ -2,6 +2,7 @@
 // A resilience problem assembled from user-level options: the case (built-in or file, with
 // settings), its Lur'e model, the STL spec compiled for the step Δt, the horizon, the scenario
 // set and the check options. Every command (simulate, bisect, compare, screen) builds one.
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -59,6 +60,10 @@ struct ProblemOptions {
   std::shared_ptr<const sim::ScenarioArray> scenario_array;
   bool allow_unbounded = false;
   std::string profile;                    ///< profile name for kProfile
+  /// Polled by make_problem's CVODE probes (--integrator auto's step advice): once set,
+  /// make_problem throws core::Interrupted. Used during make_problem only (Problem::options
+  /// keeps null). Null: never stopped.
+  const std::atomic<bool>* stop = nullptr;
   void validate() const;
 };
 
@@ -128,7 +133,9 @@ Problem make_problem(const ProblemOptions& options);
 
 /// Scenario `scenario` of the problem at disturbance scale `mu`, simulated to the end
 /// (simulate_trajectory). InputError when the scenario set has no such scenario.
-TrajectoryResult simulate(const Problem& problem, long scenario, double mu);
+/// `stop` (may be null) is polled every few samples: once set, core::Interrupted is thrown.
+TrajectoryResult simulate(const Problem& problem, long scenario, double mu,
+                          const std::atomic<bool>* stop = nullptr);
 
 /// Fresh scenarios for validation. Random scenarios: a random source on a disjoint part of the
 /// counter space (another stream), same hold and channels as the problem's. Scenarios from a file:

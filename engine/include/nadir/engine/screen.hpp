@@ -169,8 +169,10 @@ struct PointResult {
 };
 
 /// The problem of point p: base with the point's settings appended. Throws what make_problem
-/// throws (sim::NoEquilibriumError when there is no equilibrium).
-Problem make_point_problem(const ProblemOptions& base, const PointSet& points, long p);
+/// throws (sim::NoEquilibriumError when there is no equilibrium; core::Interrupted when `stop`,
+/// polled by the integrator probes, is set).
+Problem make_point_problem(const ProblemOptions& base, const PointSet& points, long p,
+                           const std::atomic<bool>* stop = nullptr);
 
 /// The problem of the first point whose model builds (an equilibrium exists): its scenarios are
 /// those every point shares. nullopt when no point has an equilibrium.

@@ -17,7 +17,10 @@
 //   started from the sign patterns of the linear worst cases and improved on the model actually
 //   simulated (adjoint sign updates through the Euler recursion, then random block sign flips).
 //   Every reported μ_fals comes with a witness w that the engine's own Euler simulator and STL
-//   monitor (the Checker) found violating at exactly μ_fals: a proven upper bound.
+//   monitor (the Checker) found violating at exactly μ_fals: an upper bound, as far as that
+//   floating-point simulation is exact. Both sides are floating-point computations with the
+//   stated margins (CertificateOptions::safety, sim::sine_residual_bound), not interval arithmetic.
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -51,6 +54,9 @@ struct CertificateOptions {
   /// μ_cert is multiplied by (1 − safety): a relative margin against floating-point rounding of
   /// the ℓ1 sums and of the simulation, far above either (~1e-13 here).
   double safety = 1e-9;
+  /// Polled by every long loop (impulse recursions, bounds over the samples): once set, certify()
+  /// throws core::Interrupted. Null: never stopped.
+  const std::atomic<bool>* stop = nullptr;
   void validate() const;    ///< throws InputError naming the field, value, rule and a hint
 };
 
@@ -107,6 +113,9 @@ struct FalsifierOptions {
   double rel_tol = 1e-7;     ///< relative width of the threshold bracket of a witness
   bool linear_only = false;  ///< falsify the linearised model (v ≡ 0) instead of the Lur'e model
   std::optional<double> target_mu;  ///< also report when a witness first breaks the spec at this μ
+  /// Polled inside every simulation and every recursion: once set, falsify() throws
+  /// core::Interrupted. Null: never stopped.
+  const std::atomic<bool>* stop = nullptr;
   void validate() const;
 };
 
@@ -156,6 +165,9 @@ struct WorstOptions {
   /// Also μ*_Q of the problem's Q scenarios (this bisection, its audit off) beside the bracket;
   /// the falsifier then aims at μ*_Q (falsifier.target_mu).
   std::optional<BisectOptions> scenario_solution;
+  /// SIGINT/SIGTERM (or KeyboardInterrupt): polled by the bisection, both certificates and the
+  /// falsifier; once set, run_worst returns with WorstSummary::interrupted.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// The robust-μ bracket for a problem: both certificates and the falsifier.
@@ -167,6 +179,9 @@ struct WorstSummary {
   /// μ_max when not binding).
   std::optional<BisectSummary> bisect;
   std::optional<double> mu_star_q;
+  /// A stop flag ended the pipeline: the certificates and the falsifier are then not reported
+  /// (a bisection that completed before is: bisect, mu_star_q).
+  bool interrupted = false;
   double wall_seconds = 0.0;      ///< the whole pipeline
 };
 
@@ -176,11 +191,14 @@ WorstSummary run_worst(const Problem& problem, const WorstOptions& options);
 
 /// `nadir bisect --with-worst`: the pipeline with default options and the problem's seed beside a
 /// finished bisection, the falsifier aiming at its μ*_Q when one binds (falsifier.target_mu).
-WorstSummary worst_beside(const Problem& problem, const BisectSummary& bisection);
+WorstSummary worst_beside(const Problem& problem, const BisectSummary& bisection,
+                          const std::atomic<bool>* stop = nullptr);
 
 /// The falsifier's witness simulated to the end at μ_fals by the problem's own model, spec and
 /// integrator (as `nadir simulate --scenarios-file` of the written witness would): the response a
 /// report draws. InputError when the summary holds no witness (found is false).
-TrajectoryResult witness_response(const Problem& problem, const FalsifierSummary& summary);
+/// `stop` (may be null): as engine::simulate, core::Interrupted once set.
+TrajectoryResult witness_response(const Problem& problem, const FalsifierSummary& summary,
+                                  const std::atomic<bool>* stop = nullptr);
 
 }  // namespace nadir::engine

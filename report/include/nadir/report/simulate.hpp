@@ -21,6 +21,9 @@ std::string simulate_text(const engine::Problem& pb, long scenario, double mu, c
 Json simulate_json(const engine::Problem& pb, long scenario, double mu, const engine::TrajectoryResult& tr);
 /// t, f_<bus>, rocof_<bus>, zmax, w_<bus> (w normalised; empty cells at the last sample).
 std::string trajectory_csv(const engine::Problem& pb, const engine::Trajectory& t);
+/// An upper bound on the bytes of trajectory_csv for the whole horizon (every value at most 24
+/// characters, "-1.2345678901234567e-308", plus its comma), known before the simulation runs.
+long long trajectory_csv_max_bytes(const engine::Problem& pb);
 /// The figure (SVG): frequency with the spec's bands, RoCoF, zmax, μ·w.
 std::string simulate_svg(const engine::Problem& pb, long scenario, double mu, const engine::TrajectoryResult& tr);
 

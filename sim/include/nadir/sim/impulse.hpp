@@ -16,6 +16,7 @@
 // [bH, bH+H) of absolute time, so the coefficients of one block add up before the absolute value.
 // Cost: O(K·nx²) for the recursion plus O(K·channels) for the sums, for all samples k ≤ K at once
 // (never an N × N matrix); with H > 1 the prefix sums of p_i B̄_u are kept (K × channels).
+#include <atomic>
 #include <memory>
 #include <span>
 #include <vector>
@@ -42,6 +43,9 @@ struct ImpulseOptions {
   /// Null: forward Euler. Otherwise exp-euler's Φ, Γ_v, Γ_u at the same dt (computed once by the
   /// caller with exp_euler_matrices and shared by every output's bounds).
   std::shared_ptr<const ExpEulerMatrices> exponential;
+  /// Polled every 4096 impulse samples: once set, l1_bounds and worst_sign_pattern throw
+  /// core::Interrupted (nadir/core/error.hpp). Null: never stopped.
+  const std::atomic<bool>* stop = nullptr;
   void validate(const LureModel& model) const;  ///< throws InputError naming the field
 };
 

@@ -13,6 +13,7 @@
 //       `scenario2` with their stage times as parameters.
 // Sources are immutable after construction; fill() is thread-safe and never allocates.
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -124,14 +125,16 @@ std::unique_ptr<ScenarioSource> scenarios_from_array(const ScenarioArray& array,
 
 /// Writes scenarios first … first+count−1 of `source` as `.npy` float64 (Q = count, N, channels).
 /// Throws InputError when the range is outside the source or the file cannot be written.
+/// `stop` (may be null) is polled between chunks of 1 MiB: once set, the temporary file is removed,
+/// nothing is left at `path`, and core::Interrupted is thrown.
 void write_scenarios_npy(const std::string& path, const ScenarioSource& source, long first,
-                         long count);
+                         long count, const std::atomic<bool>* stop = nullptr);
 
 /// Writes the same as CSV: header `scenario,step,w_0,…`, one row per (scenario, step), values
 /// with 17 significant digits (so that reading back gives identical doubles). Scenario numbers
 /// in the file start at 0 (file scenario s = source scenario first + s).
 void write_scenarios_csv(const std::string& path, const ScenarioSource& source, long first,
-                         long count);
+                         long count, const std::atomic<bool>* stop = nullptr);
 
 /// Largest scenario file the writers produce (16 GiB): a larger one, or one larger than the free
 /// space of the target's file system, is refused before a byte is written. Devices and pipes
@@ -144,7 +147,8 @@ long long scenario_file_bytes(const std::string& path, const ScenarioSource& sou
                               long count);
 
 /// Writes .npy when path ends in ".npy", CSV otherwise (what `--write-scenarios` does).
-void write_scenarios(const std::string& path, const ScenarioSource& source, long first, long count);
+void write_scenarios(const std::string& path, const ScenarioSource& source, long first, long count,
+                     const std::atomic<bool>* stop = nullptr);
 
 /// Options of the named deterministic profiles. Times in seconds; a change at time T takes effect
 /// from the first step k with k·Δt ≥ T (1e-9 relative guard), as docs/method.md §5's windows.

@@ -13,6 +13,7 @@
 // Δt·(target/error)^(1/p), follow. This is an estimate for disturbances of the probe's size: the
 // error of exp-euler grows with the nonlinearity (about linearly with the swing), forward Euler's
 // does not vanish for small ones (its linear part is first order too).
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,9 @@ struct StepAdviceOptions {
   double probe_z = 0.3;     ///< largest line-angle deviation of the probes' linear response (rad) > 0
   /// Euler's accuracy is not probed when its largest stable step is below this (s) > 0.
   double stiff_dt = kStiffEulerStep;
+  /// Polled at every sample of the CVODE reference probes (the costly part): once set,
+  /// step_advice throws core::Interrupted. Null: never stopped.
+  const std::atomic<bool>* stop = nullptr;
   void validate() const;    ///< throws InputError naming the field, value, rule and a hint
 };
 
