@@ -8,6 +8,7 @@
 
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/screen.hpp"
+#include "nadir/sim/json_text.hpp"
 #include "nadir/core/format.hpp"
 
 namespace nadir::report {
@@ -62,11 +63,9 @@ Json parse_file(const std::string& path) {
   if (!in) throw InputError("cannot read bisect shard '" + path + "'");
   std::stringstream ss;
   ss << in.rdbuf();
-  try {
-    return Json::parse(ss.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError("'" + path + "' is not valid JSON: " + e.what());
-  }
+  // The checked parser: a key given twice is an error naming key, path and line (nlohmann alone
+  // would keep the last value), as for every other file nadir reads.
+  return sim::parse_checked_json(ss.str(), "bisect shard '" + path + "'");
 }
 
 // The field `key` of object `j`, of the type T. InputError naming the file (`what`: "bisect
@@ -183,6 +182,8 @@ std::optional<long long> SharedBoundFile::read() const {
     throw InputError("--shared-bound '" + path_ + "' is not a nadir shared-bound file (not JSON): " +
                      "it is neither used nor overwritten; give a new path");
   }
+  // Valid JSON: now with the checks nlohmann skips (a repeated key names key, path and line).
+  j = sim::parse_checked_json(ss.str(), "--shared-bound '" + path_ + "'");
   if (!j.is_object() || !j.contains("kind") || j["kind"] != kSharedBoundKind)
     throw InputError("--shared-bound '" + path_ + "' is not a nadir shared-bound file (no \"kind\": \"" +
                      std::string(kSharedBoundKind) + "\"): it is neither used nor overwritten; give a new path");
