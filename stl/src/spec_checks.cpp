@@ -94,41 +94,78 @@ void recheck_windows(const Spec& spec) {
 }
 
 // Children always precede parents in the arenas, so one pass in index order gives every depth.
+// Beside the depth (one level per node) the nesting is counted with a chain of one binary
+// operator (a + b − c, p and q and r) as one level: when the depth is over the limit but the
+// nesting is not, the message names the long chain instead of calling it nested.
 void check_tree_depth(const Spec& spec) {
   std::vector<int> ed(spec.exprs.size(), 1), fd(spec.formulas.size(), 1);
+  std::vector<int> en(spec.exprs.size(), 1), fn(spec.formulas.size(), 1);
   for (std::size_t i = 0; i < spec.exprs.size(); ++i) {
-    int d = 0;
+    int d = 0, nest = 0;
     std::visit(
         [&](const auto& n) {
           using T = std::decay_t<decltype(n)>;
           if constexpr (std::is_same_v<T, ENeg> || std::is_same_v<T, EAbs> ||
-                        std::is_same_v<T, EFunction>)
+                        std::is_same_v<T, EFunction>) {
             d = ed[n.arg];
-          if constexpr (std::is_same_v<T, EBinary>) d = std::max(ed[n.lhs], ed[n.rhs]);
+            nest = en[n.arg];
+          }
+          if constexpr (std::is_same_v<T, EBinary>) {
+            d = std::max(ed[n.lhs], ed[n.rhs]);
+            for (const int c : {n.lhs, n.rhs}) {
+              const auto* b = std::get_if<EBinary>(&spec.exprs[c].node);
+              // + and − (or * and /) chain alike: one precedence level, parsed in one loop
+              const bool additive = n.op == '+' || n.op == '-';
+              nest = std::max(nest, en[c] - (b && (b->op == '+' || b->op == '-') == additive ? 1 : 0));
+            }
+          }
         },
         spec.exprs[i].node);
     ed[i] = d + 1;
+    en[i] = nest + 1;
   }
   for (std::size_t i = 0; i < spec.formulas.size(); ++i) {
-    int d = 0;
+    int d = 0, nest = 0;
+    const auto chained = [&](int child) {  // a child of the same binary connective
+      return spec.formulas[child].node.index() == spec.formulas[i].node.index() ? 1 : 0;
+    };
     std::visit(
         [&](const auto& n) {
           using T = std::decay_t<decltype(n)>;
-          if constexpr (std::is_same_v<T, FPredicate>) d = std::max(ed[n.lhs], ed[n.rhs]);
+          if constexpr (std::is_same_v<T, FPredicate>) {
+            d = std::max(ed[n.lhs], ed[n.rhs]);
+            nest = std::max(en[n.lhs], en[n.rhs]);
+          }
           if constexpr (std::is_same_v<T, FNot> || std::is_same_v<T, FAlways> ||
-                        std::is_same_v<T, FEventually>)
+                        std::is_same_v<T, FEventually>) {
             d = fd[n.arg];
+            nest = fn[n.arg];
+          }
           if constexpr (std::is_same_v<T, FAnd> || std::is_same_v<T, FOr> ||
-                        std::is_same_v<T, FImplies> || std::is_same_v<T, FUntil>)
+                        std::is_same_v<T, FImplies>) {
             d = std::max(fd[n.lhs], fd[n.rhs]);
-          if constexpr (std::is_same_v<T, FRef>)
+            nest = std::max(fn[n.lhs] - chained(n.lhs), fn[n.rhs] - chained(n.rhs));
+          }
+          if constexpr (std::is_same_v<T, FUntil>) {
+            d = std::max(fd[n.lhs], fd[n.rhs]);
+            nest = std::max(fn[n.lhs], fn[n.rhs]);
+          }
+          if constexpr (std::is_same_v<T, FRef>) {
             d = fd[spec.named[n.named].root];
+            nest = fn[spec.named[n.named].root];
+          }
         },
         spec.formulas[i].node);
     fd[i] = d + 1;
+    fn[i] = nest + 1;
     if (fd[i] > kMaxTreeDepth)
-      throw InputError(format_error(spec.source_name, spec.source_text, spec.formulas[i].loc,
-                                    "formula nested too deeply (more than 1000 levels)"));
+      throw InputError(format_error(
+          spec.source_name, spec.source_text, spec.formulas[i].loc,
+          fn[i] <= kMaxTreeDepth
+              ? "formula too long: a chain of more than 1000 binary operators (such as a + b + … or "
+                "p and q and …); nadir's formula tree keeps one level per operator and allows 1000 "
+                "levels: write shorter chains (a long conjunction as named sub-formulas)"
+              : "formula nested too deeply (more than 1000 levels)"));
   }
 }
 

@@ -148,7 +148,10 @@ TEST(FuzzParser, PathologicalInputsAreRefusedWithoutExhaustingTheStack) {
       // A long flat chain is legal when within the depth limit; it must still print.
       EXPECT_FALSE(print(s).empty());
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("nested too deeply"), std::string::npos) << e.what();
+      const std::string m = e.what();
+      EXPECT_TRUE(m.find("nested too deeply") != std::string::npos ||
+                  m.find("a chain of more than 1000 binary operators") != std::string::npos)
+          << m.substr(0, 300);
     }
   }
 }

@@ -389,7 +389,8 @@ TEST(ParseErrors, ShortSignalIsAnErrorUnlessTruncating) {
 }
 
 // Every chain of a binary operator, however long, is parsed in a loop (no stack
-// per operator) and is either accepted or refused with "nested too deeply" — never a crash.
+// per operator) and is either accepted or refused — never a crash — with a message that says a
+// chain was too long (not "nested too deeply": a flat sum is not nested).
 TEST(ParseLimits, LongChainsOfEveryBinaryOperatorParseOrAreRefusedWithoutCrashing) {
   for (const char* op : {" and ", " or ", " implies ", " -> ", " => ", " && ", " || "}) {
     for (const int n : {10, 999, 1001, 20000}) {
@@ -401,15 +402,25 @@ TEST(ParseLimits, LongChainsOfEveryBinaryOperatorParseOrAreRefusedWithoutCrashin
         EXPECT_TRUE(equivalent(s, parse_spec(print(s), "printed"))) << "a chain prints flat and re-parses";
       } else {
         const std::string m = error_of([&] { parse_formula(text); });
-        EXPECT_NE(m.find("nested too deeply (more than 1000 levels)"), std::string::npos) << m.substr(0, 300);
+        EXPECT_NE(m.find("a chain of more than 1000 binary operators"), std::string::npos) << m.substr(0, 300);
+        EXPECT_EQ(m.find("nested"), std::string::npos) << m.substr(0, 300);
       }
     }
   }
   for (const char* op : {" + ", " - ", " * ", " / "}) {
     std::string text = "x >= 1";
-    for (int i = 1; i < 20000; ++i) text += op + std::string("1");
-    EXPECT_NE(error_of([&] { parse_formula(text); }).find("nested too deeply"), std::string::npos) << op;
+    for (int i = 1; i < 100000; ++i) text += op + std::string("1");  // a flat sum of 10⁵ terms
+    const std::string m = error_of([&] { parse_formula(text); });
+    EXPECT_NE(m.find("a chain of more than 1000 binary operators"), std::string::npos) << op << m.substr(0, 300);
+    EXPECT_EQ(m.find("nested"), std::string::npos) << op << m.substr(0, 300);
   }
+  // A chain mixing + and − is one chain too; a real nesting of sums is still "nested".
+  std::string mixed = "x >= 1";
+  for (int i = 1; i < 3000; ++i) mixed += i % 2 ? " + 1" : " - 1";
+  EXPECT_NE(error_of([&] { parse_formula(mixed); }).find("a chain of more than 1000"), std::string::npos);
+  std::string nested = "1";
+  for (int i = 0; i < 600; ++i) nested = "2 * (1 + " + nested + ")";
+  EXPECT_NE(error_of([&] { parse_formula("x >= " + nested); }).find("nested too deeply"), std::string::npos);
 }
 
 TEST(ParseLimits, DeepNestingOfEveryKindIsRefusedWithACaret) {
