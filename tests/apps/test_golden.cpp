@@ -130,6 +130,8 @@ std::string mask_line(std::string line) {
       {std::regex(R"re(\b[0-9]+ thread\(s\) available(, using [0-9]+)?)re"), "<n> thread(s) available$1"},
       // The memory checks name the machine's physical memory, which another machine has not.
       {std::regex(R"re(this machine's [-+0-9.eE]+ GB of memory)re"), "this machine's <mem> GB of memory"},
+      // The free-space checks name the free bytes of the test's file system.
+      {std::regex(R"re(file system has [0-9]+ bytes free)re"), "file system has <free> bytes free"},
   };
   for (const auto& [re, to] : rules) line = std::regex_replace(line, re, to);
   return line;
