@@ -2,8 +2,9 @@
 // what the built binary prints, so the docs and the code cannot drift apart. Covered: the STL
 // example, the main job (run with a 60 s horizon: its binding requirement is RoCoF within the
 // first 0.5 s, and the README says which numbers the shorter run must reproduce), the SMIB worked
-// example, the SMIB row of the worst-case table and the risk bounds. The ieee9 worst-case row
-// (30 s on an idle machine at 1800 s) is left to the golden test's shorter run.
+// example, the SMIB row of the worst-case table and the risk bounds. The ieee9 worst-case row and
+// the main job's counts line (half a minute each on an idle machine at 1800 s) are checked by
+// tests/apps/slow_readme_numbers.cpp (label slow).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
