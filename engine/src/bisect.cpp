@@ -164,6 +164,7 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
   const double eps = ch.options().eps;
   AtZero zero;  // ρ − ε of the undisturbed system and of its sub-formulas (the secant's intercepts)
   zero.g = out.at_zero.rho_lower - eps;
+  zero.eps = eps;
   for (double v : zero_subformulas) zero.sub.push_back(v - eps);
   const std::size_t keep = static_cast<std::size_t>(std::max(options.discard, options.curve) + 1);
   // The `keep` smallest (T, scenario) found so far, sorted.

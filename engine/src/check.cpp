@@ -150,6 +150,8 @@ class MonitorObserver final : public sim::StepObserver {
   }
   void end_lane(int lane, long job, sim::LaneEnd how, long samples) override {
     results_[job] = verdict_of(mon_, lane, eps_, how, samples);
+    if (how == sim::LaneEnd::kCompleted && results_[job].feasible)
+      results_[job].subformula_rho = mon_.subformula_values(lane);
     if (how == sim::LaneEnd::kDecided && !(early_stop_ && mon_.decided(lane, eps_)))
       results_[job].status = CheckStatus::kInterrupted;  // ended by the stop flag, not by its verdict
   }

@@ -17,10 +17,28 @@ void octasection_probes(const Bracket& b, std::vector<long long>& out) {
     if (b.lo + q * span < b.hi) out.push_back(b.lo + q * span);
 }
 
+// The first crossing of ε by a named sub-formula when every one's value at a feasible lo is known
+// (a check that ran to the end): each sub-formula p taken as the line through (0, ρ_p(0) − ε) and
+// (lo, ρ_p(lo) − ε), the smallest root of those that fall. For the linearised model a
+// one-predicate sub-formula is exactly such a line, so this finds the crossing of the piece that
+// breaks first even when another piece is tightest at lo; +∞ when nothing is known or none falls.
+static double first_crossing(const Bracket& b, const AtZero& z, double lo) {
+  double x = INFINITY;
+  if (b.lo <= 0 || b.sub_lo_rho.size() != z.sub.size()) return x;
+  for (std::size_t p = 0; p < z.sub.size(); ++p) {
+    const double c = z.sub[p], v = b.sub_lo_rho[p] - z.eps;
+    if (std::isfinite(c) && std::isfinite(v) && v >= 0.0 && c > v) x = std::min(x, lo * (c / (c - v)));
+  }
+  return x;
+}
+
 // Where ρ(μ) − ε crosses 0 inside the bracket, from what the checks at its ends said (NaN when
 // they said nothing usable, e.g. a diverged end at −∞):
 //  - both ends decided by the same piece (sub-formula and instance): regula falsi between them,
 //    an end kept for a second level having its value halved per extra level (Illinois);
+//  - else, when the check at lo gave every named sub-formula's value (it ran to the end), the
+//    first of them to cross ε, each a line through its values at 0 and lo (first_crossing): the
+//    piece tightest at lo is often not the one that breaks first;
 //  - else a piece taken through its value at μ = 0: each predicate is affine in the outputs,
 //    which are linear in μ for the linearised model, so a piece is close to a line from
 //    (0, ρ_piece(0)) (exact for a one-predicate sub-formula and the linearised model) — the
@@ -36,6 +54,7 @@ double estimate(const Bracket& b, const AtZero& z) {
   };
   const bool same_piece = b.lo > 0 && b.sub_hi >= 0 && b.sub_lo == b.sub_hi && b.inst_lo == b.inst_hi;
   if (same_piece) return falsi(glo, ghi);
+  if (const double x = first_crossing(b, z, lo); x < hi) return x;
   auto intercept = [&](int sub) {  // ρ_piece(0) − ε, or NaN
     return sub >= 0 && static_cast<std::size_t>(sub) < z.sub.size() ? z.sub[static_cast<std::size_t>(sub)]
                                                                      : NAN;

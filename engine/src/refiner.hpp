@@ -28,6 +28,7 @@ struct Bracket {
   double g_lo = 0.0, g_hi = 0.0;
   int sub_lo = -1, sub_hi = -1, inst_lo = -1, inst_hi = -1;
   int kept_lo = 0, kept_hi = 0;  // levels in a row each end stayed where it was (Illinois)
+  std::vector<double> sub_lo_rho;  // every named sub-formula's ρ at lo (empty: not known)
   bool done() const { return hi - lo <= 1; }
 };
 
@@ -35,6 +36,7 @@ struct Bracket {
 struct AtZero {
   double g = 0.0;
   std::vector<double> sub;
+  double eps = 0.0;  // ε (sub-formula values measured later are shifted by it too)
 };
 
 /// Octasection: the 7 points dividing the bracket into eighths (refiner.cpp).
@@ -140,6 +142,7 @@ class Refiner {
           break;
         }
         b.lo = o.probes[q];
+        b.sub_lo_rho = r.subformula_rho;
         b.g_lo = r.rho_lower - eps_;
         b.sub_lo = r.decision.subformula;
         b.inst_lo = r.decision.instance;

@@ -59,8 +59,32 @@ class MemorySource final : public ScenarioSource {
     const double* src = data_ + (i * n_ + k0) * c_;
     std::copy(src, src + len * c_, out.data());
   }
+  // Straight from the array (a mapped file) into the block's lane-major chunk: the caller's
+  // per-lane copy before its transpose was ~7 % of a `.npy` run.
+  bool fill_lanes(std::span<const long> scenarios, long k0, long len, double* out, long stride) const override {
+    const long lanes = static_cast<long>(scenarios.size());
+    if (k0 < 0 || len < 0 || k0 + len > n_ || stride < lanes)
+      throw std::out_of_range("ScenarioSource::fill_lanes: steps [" + std::to_string(k0) + ", " +
+                              std::to_string(k0 + len) + ") or stride out of range");
+    for (long l = 0; l < lanes; ++l)
+      if (scenarios[l] < 0 || scenarios[l] >= q_)
+        throw std::out_of_range("ScenarioSource::fill_lanes: scenario " + std::to_string(scenarios[l]) +
+                                " out of range");
+    const long width = len * c_;
+    for (long l0 = 0; l0 < lanes; l0 += kLaneGroup) {
+      const long nl = std::min(kLaneGroup, lanes - l0);
+      const double* src[kLaneGroup];
+      for (long l = 0; l < nl; ++l) src[l] = data_ + (scenarios[l0 + l] * n_ + k0) * c_;
+      for (long tc = 0; tc < width; ++tc) {
+        double* dst = out + tc * stride + l0;
+        for (long l = 0; l < nl; ++l) dst[l] = src[l][tc];
+      }
+    }
+    return true;
+  }
 
  private:
+  static constexpr long kLaneGroup = 64;  // source rows read together (pointers on the stack)
   std::shared_ptr<const void> owner_;
   const double* data_;
   long q_, n_;

@@ -21,6 +21,7 @@
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/problem.hpp"
 #include "nadir/engine/risk.hpp"
+#include "../../engine/src/refiner.hpp"  // the secant's estimate (internal)
 
 namespace nadir::engine {
 namespace {
@@ -157,6 +158,40 @@ TEST(Bisect, SecantRefinementFindsTheOctasectionThresholdOfEveryScenario) {
                 plain.refinement_levels, fast.scenario_steps, fast_plain.scenario_steps, fast.refinement_levels,
                 fast_plain.refinement_levels);
   }
+}
+
+// The secant's estimate on a bracket of a linear model with five named sub-formulas, ρ_p(μ) =
+// c_p − a_p·μ: 'rocof' (p = 0) falls from 1 and crosses 0 at μ = 1000, 'recovery' (p = 3) falls
+// from 0.2 and crosses at 3000. At the feasible end lo = 500 recovery is the tightest (0.1667
+// against rocof's 0.5), and rocof broke the spec at hi = 4000 with a loose upper bound (−0.05, the
+// check stopped at its first violation). Through the tightest piece alone the estimate is
+// recovery's crossing, 3000; with every sub-formula's value at lo it is rocof's, 1000, exactly
+// (both are straight lines through their values at 0 and at lo).
+TEST(SecantEstimate, FollowsThePieceThatBreaksFirstWhenAnotherIsTightestAtTheFeasibleEnd) {
+  const std::vector<double> c = {1.0, 0.8, 0.5, 0.2, 1.5};
+  const std::vector<double> a = {1.0 / 1000, 0.8 / 5000, 0.5 / 4000, 0.2 / 3000, 0.0};
+  detail::AtZero z;
+  z.sub = c;
+  z.g = 0.2;
+  detail::Bracket b;
+  b.lo = 500;
+  b.hi = 4000;
+  for (std::size_t p = 0; p < c.size(); ++p) b.sub_lo_rho.push_back(c[p] - a[p] * 500.0);
+  b.g_lo = *std::min_element(b.sub_lo_rho.begin(), b.sub_lo_rho.end());
+  b.sub_lo = 3;
+  b.inst_lo = 0;
+  b.sub_hi = 0;
+  b.inst_hi = 1;
+  b.g_hi = -0.05;
+  EXPECT_NEAR(detail::estimate(b, z), 1000.0, 1e-9);
+  b.sub_lo_rho.clear();  // a feasible end whose check did not report its sub-formulas
+  EXPECT_NEAR(detail::estimate(b, z), 3000.0, 1e-6);
+  // With ε > 0 each value is measured against ε: rocof reaches ε = 0.1 at μ = 900.
+  z.eps = 0.1;
+  for (double& v : z.sub) v -= z.eps;
+  for (std::size_t p = 0; p < c.size(); ++p) b.sub_lo_rho.push_back(c[p] - a[p] * 500.0);
+  b.g_lo -= z.eps;
+  EXPECT_NEAR(detail::estimate(b, z), 900.0, 1e-9);
 }
 
 // A feasible set that is not an interval: a spec met by small swings (calm), by large ones

@@ -72,6 +72,10 @@ struct CheckResult {
   long samples = 0;          ///< samples simulated before the verdict was certain
   CheckStatus status = CheckStatus::kOk;
   std::string message;       ///< kSolverFailed: CVODE's message
+  /// Each named sub-formula's ρ (stl::Program::subformula_names(), min over instances) when a
+  /// fixed-step check found the lane feasible after all its samples (exact values; the secant
+  /// refinement's estimate uses them); empty otherwise.
+  std::vector<double> subformula_rho;
   bool ok() const { return status == CheckStatus::kOk; }
   bool interrupted() const { return status == CheckStatus::kInterrupted; }
   bool solver_failed() const { return status == CheckStatus::kSolverFailed; }
