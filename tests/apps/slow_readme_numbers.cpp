@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "apps/readme_text.hpp"
 #include "cli_runner.hpp"
 
 namespace {
@@ -21,31 +22,9 @@ namespace fs = std::filesystem;
 using nadir::testing::CliRun;
 using nadir::testing::slurp;
 
-std::string readme() {
-  const char* s = std::getenv("NADIR_SOURCE_DIR");
-  return slurp(fs::path(s ? s : ".") / "README.md");
-}
-
-/// The first capture of `re` in `text`; fails the test when there is none.
-std::string grab(const std::string& text, const std::string& re, const std::string& what) {
-  std::smatch m;
-  if (!std::regex_search(text, m, std::regex(re))) {
-    ADD_FAILURE() << what << ": no match for " << re;
-    return "<missing>";
-  }
-  return m[1].str();
-}
-
-/// The fenced block of README.md that follows the line containing `marker`.
-std::string block_after(const std::string& text, const std::string& marker) {
-  const std::size_t at = text.find(marker);
-  if (at == std::string::npos) {
-    ADD_FAILURE() << "README.md lacks '" << marker << "'";
-    return "";
-  }
-  const std::size_t end = text.find("```", at);
-  return text.substr(at, end == std::string::npos ? std::string::npos : end - at);
-}
+using nadir::testing::block_after;
+using nadir::testing::grab;
+using nadir::testing::readme;
 
 TEST(ReadmeNumbers, TheMainJobsCountsLineIsWhatTheFullRunPrints) {
   const std::string block = block_after(readme(), "$ build/bin/nadir bisect --case ieee9\n");
