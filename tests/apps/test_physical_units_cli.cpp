@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "apps/readme_text.hpp"
 #include "cli_runner.hpp"
 #include "test_data.hpp"
 
@@ -198,8 +199,7 @@ TEST(Discretisation, ImportWithoutIntegratorGetsExpEulerWhereEulerIsStiffOrUnsta
 //   is 1.5e-7 Hz (Hz columns, 6 decimals: tolerance 1e-6) and, for RoCoF up to 2.7 Hz/s,
 //   5.5e-7 Hz/s (5 decimals: tolerance 1e-5). Times must match exactly (they are samples).
 TEST(ReadmeNumbers, TheIeee39LossOfInfeedExampleIsWhatNadirComputes) {
-  const char* src = std::getenv("NADIR_SOURCE_DIR");
-  const std::string readme = nadir::testing::slurp(std::filesystem::path(src ? src : ".") / "README.md");
+  const std::string readme = nadir::testing::readme();
   const auto at = readme.find("$ build/bin/nadir bisect --case ieee39 --profile step --buses 30\n");
   ASSERT_NE(at, std::string::npos) << "README.md lacks the ieee39 example";
   const std::string block = readme.substr(at, readme.find("```", at) - at);
@@ -251,8 +251,7 @@ TEST(ReadmeNumbers, TheIeee39LossOfInfeedExampleIsWhatNadirComputes) {
 // by ≤ 4e-5 MW and the Hz columns (|Δf| ≤ 0.08 Hz at μ = 0.8, i.e. ≤ 0.1 Hz per p.u.) by ≤ 5e-9 Hz,
 // RoCoF (≤ 1.1 Hz/s) by ≤ 7e-8 Hz/s: so the printed digits plus one unit of the last one.
 TEST(ReadmeNumbers, TheMainJobsCriticalScenarioInMwAndItsMetricsAreItsResponseAtMuStar) {
-  const char* src = std::getenv("NADIR_SOURCE_DIR");
-  const std::string readme = nadir::testing::slurp(std::filesystem::path(src ? src : ".") / "README.md");
+  const std::string readme = nadir::testing::readme();
   const auto at = readme.find("$ build/bin/nadir bisect --case ieee9\n");
   ASSERT_NE(at, std::string::npos) << "README.md lacks the main job";
   const std::string block = readme.substr(at, readme.find("```", at) - at);
