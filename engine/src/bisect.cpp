@@ -454,15 +454,23 @@ BisectSummary bisect(const Problem& problem, const BisectOptions& options, const
     vchecker = std::make_unique<Checker>(problem.build.model, *problem.program, *vsrc, problem.check);
   }
   BisectSummary s = bisect(*checker, problem.Q, options, vchecker.get(), stop, progress);
-  describe_critical_scenario(problem, s);
+  describe_critical_scenario(problem, s, stop);
   return s;
 }
 
-void describe_critical_scenario(const Problem& problem, BisectSummary& s) {
+void describe_critical_scenario(const Problem& problem, BisectSummary& s, const std::atomic<bool>* stop) {
   if (s.status != BisectStatus::kOk || s.critical_scenario < 0) return;
-  const auto checker = problem.make_checker();
+  CheckOptions co = problem.check;
+  co.stop = stop;  // one run to the end: ~20 s of CPU under CVODE on ieee39, so it polls too
+  const Checker checker(problem.build.model, *problem.program, *problem.scenarios, co);
   s.disturbance = disturbance_size(problem, s.critical_scenario, s.mu_star);
-  s.metrics = simulate_metrics(*checker, sim::LaneJob{s.critical_scenario, s.mu_star});
+  try {
+    s.metrics = simulate_metrics(checker, sim::LaneJob{s.critical_scenario, s.mu_star});
+  } catch (const core::Interrupted&) {
+    s.metrics.reset();
+    s.metrics_interrupted = true;
+    s.status = BisectStatus::kInterrupted;
+  }
 }
 
 CriticalResponse critical_response(const Problem& problem, const BisectSummary& s, const BisectOptions& options,

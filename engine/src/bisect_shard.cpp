@@ -261,7 +261,7 @@ BisectSummary merge_bisect_shards(const Problem& problem, const BisectOptions& o
   s.scenario_steps += steps;
   s.diverged += diverged;
   s.solver_failures += solver_failures;
-  describe_critical_scenario(problem, s);  // in the whole problem's numbering, as bisect does
+  describe_critical_scenario(problem, s, stop);  // in the whole problem's numbering, as bisect does
   return s;
 }
 

@@ -339,22 +339,27 @@ class RecordingObserver final : public sim::StepObserver {
   const std::atomic<bool>* stop_;
 };
 
-// Streams lane 0's samples of a one-lane block into a metrics accumulator (no monitor).
+// Streams lane 0's samples of a one-lane block into a metrics accumulator (no monitor). Only
+// the stop flag ends the run early; stopped() then says the metrics are of a cut run.
 class MetricsObserver final : public sim::StepObserver {
  public:
-  explicit MetricsObserver(MetricsAccumulator& acc, int m) : acc_(acc), m_(m) {}
+  MetricsObserver(MetricsAccumulator& acc, int m, const std::atomic<bool>* stop)
+      : acc_(acc), m_(m), stop_(stop) {}
   void begin_block(long, std::span<const sim::LaneJob>) override {}
   void on_sample(const sim::SampleBlock& b) override {
     acc_.push(b.k, b.signals, b.signals + m_ * b.stride, b.stride);
   }
-  bool lane_decided(int) const override { return false; }
-  void end_lane(int, long, sim::LaneEnd, long) override {}
+  bool lane_decided(int) const override { return stop_ && stop_->load(std::memory_order_relaxed); }
+  void end_lane(int, long, sim::LaneEnd how, long) override { stopped_ = how == sim::LaneEnd::kDecided; }
   void move_lane(int, int) override {}
   void finish(int) override {}
+  bool stopped() const { return stopped_; }
 
  private:
   MetricsAccumulator& acc_;
   int m_;
+  const std::atomic<bool>* stop_;
+  bool stopped_ = false;
 };
 
 }  // namespace
@@ -461,13 +466,14 @@ Metrics simulate_metrics(const Checker& checker, const sim::LaneJob& job) {
     wk.integrator = std::make_unique<sim::CvodeIntegrator>(md, checker.options().cvode);
     wk.lane = std::make_unique<CvodeLane>(md, checker.program());
     wk.lane->set_metrics(&acc);
-    (void)run_cvode(wk, checker, job, false, nullptr);
+    if (run_cvode(wk, checker, job, false, nullptr).interrupted()) throw core::Interrupted();
     return acc.metrics();
   }
   const sim::LaneSimulator* sim1 = checker.lane_simulator();  // as run_to_end
   auto ws = sim1->make_workspace();
-  MetricsObserver obs(acc, md.m);
+  MetricsObserver obs(acc, md.m, checker.options().stop);
   sim1->run_block(*ws, checker.source(), 0, std::span<const sim::LaneJob>(&job, 1), obs);
+  if (obs.stopped()) throw core::Interrupted();  // metrics of part of the run are no metrics
   return acc.metrics();
 }
 

@@ -17,13 +17,18 @@ std::string risk_assumption(const engine::Problem& pb, const engine::BisectOptio
          distribution_text(pb) + ", scaled by mu*, breaks the spec with probability at most eps";
 }
 
-std::string convex_assumption(const engine::BisectSummary& s) {
+// Why the convex bound is given or withheld, in the order bisect() decides it (a break found by
+// the refinement, then the audit's verdict, then an interruption after a passed audit); one text
+// for the terminal (mu = "μ") and the JSON (mu = "mu"), so that they cannot disagree.
+std::string convex_assumption(const engine::BisectSummary& s, const std::string& mu) {
   if (s.eps_convex)
-    return "assumes the feasible sets are intervals [0, mu_i*] (exact for the linearised model); "
+    return "assumes the feasible sets are intervals [0, " + mu + "_i*] (exact for the linearised model); "
            "the audit found no break on the critical scenario";
-  if (s.audit.ran)
-    return "withheld: the audit found a break on the critical scenario (an infeasible mu below mu*), "
-           "so the feasible sets are not all intervals";
+  if (!s.breaks.empty()) return "withheld: the refinement found a feasible set that is not an interval";
+  if (s.audit.ran && !s.audit.passed)
+    return "withheld: the audit found a break on the critical scenario (an infeasible " + mu + " below " + mu +
+           "*), so the feasible sets are not all intervals";
+  if (s.audit.ran) return "withheld: the run was interrupted after the audit (no bound on trust)";
   return "withheld: no audit ran (nothing binds, --audit-points 0, or interrupted)";
 }
 
@@ -44,7 +49,12 @@ void answer_text(std::ostream& out, const engine::Problem& pb, const engine::Bis
       break;
     default: {
       const bool deterministic = engine::is_deterministic(pb);
-      if (s.status == engine::BisectStatus::kInterrupted) {
+      if (s.status == engine::BisectStatus::kInterrupted && s.checked == pb.Q) {
+        // Every round completed: μ̂ is μ*_Q itself; the stop came in a run after the search.
+        out << "INTERRUPTED after the search: " << (deterministic ? "μ* = " : "μ*_Q = ") << s.mu_star << " p.u. ("
+            << s.mu_star * base << " MW per disturbed bus), within " << s.grid_step << " p.u.\n"
+            << "  (all " << pb.Q << " scenarios checked; a run after the search was cut short)\n";
+      } else if (s.status == engine::BisectStatus::kInterrupted) {
         out << "INTERRUPTED after " << s.checked << " of " << pb.Q << " scenarios: μ̂ = " << s.mu_star << " p.u. ("
             << s.mu_star * base << " MW per disturbed bus), within " << s.grid_step << " p.u.\n"
             << "  (μ*_N of the N = " << s.checked << " scenarios of the rounds that completed: an upper bound "
@@ -67,6 +77,9 @@ void answer_text(std::ostream& out, const engine::Problem& pb, const engine::Bis
       if (s.metrics)
         out << "frequency of the " << (deterministic ? "response" : "critical scenario") << " at μ*:\n"
             << metrics_text(*s.metrics);
+      else if (s.metrics_interrupted)
+        out << "frequency of the " << (deterministic ? "response" : "critical scenario")
+            << " at μ*: not known (interrupted)\n";
       break;
     }
   }
@@ -88,20 +101,15 @@ void risk_text(std::ostream& out, const engine::Problem& pb, const engine::Bisec
     return;
   }
   out << "\nrisk, confidence 1 − β = " << 1.0 - bo.beta;
-  if (interrupted) out << ", for the " << s.risk_Q << " scenarios checked (not Q = " << pb.Q << ")";
+  if (interrupted && s.risk_Q < pb.Q) out << ", for the " << s.risk_Q << " scenarios checked (not Q = " << pb.Q << ")";
   out << ":\n";
   out << "  ε = " << s.eps_nonconvex << "  non-convex bound of the paper (support size s* = " << s.support_size
       << "): holds whatever the shape of the feasible sets\n";
   if (s.eps_convex)
     out << "  ε = " << *s.eps_convex << "  one-variable convex bound: assumes the feasible sets are intervals "
         << "[0, μ_i*] (exact for the linearised model); the audit found no break on the critical scenario\n";
-  else if (!s.breaks.empty())
-    out << "  convex bound withheld: the refinement found a feasible set that is not an interval\n";
-  else if (s.audit.ran)
-    out << "  convex bound withheld: the audit found a break on the critical scenario (an infeasible μ below μ*), "
-        << "so the feasible sets are not all intervals\n";
   else
-    out << "  convex bound withheld: no audit ran (nothing binds, --audit-points 0, or interrupted)\n";
+    out << "  convex bound " << convex_assumption(s, "μ") << "\n";
   out << "  i.e. " << risk_assumption(pb, bo) << "\n";
   if (s.audit.ran) {
     out << "audit: " << s.audit.points << " points in (0, μ*] on the critical scenario: "
@@ -199,7 +207,11 @@ Json bisect_json(const engine::Problem& pb, const engine::BisectOptions& bo, con
   }
   j["checked"] = s.checked;
   j["disturbance"] = s.disturbance ? disturbance_json(pb, *s.disturbance) : Json(nullptr);
-  j["metrics"] = s.metrics ? metrics_json(*s.metrics) : Json(nullptr);
+  // null where there is no critical scenario; {"status": "interrupted"} where the stop flag cut its
+  // run short (as `worst` after an interrupted --with-worst).
+  j["metrics"] = s.metrics              ? metrics_json(*s.metrics)
+                 : s.metrics_interrupted ? Json{{"status", "interrupted"}}
+                                         : Json(nullptr);
   j["binding"] = s.critical_scenario >= 0 ? binding_json(pb, s.critical_at_mu_star.decision)
                                           : (s.status == engine::BisectStatus::kInfeasibleAtZero
                                                  ? binding_json(pb, s.at_zero.decision)

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "nadir/core/error.hpp"
+#include "nadir/engine/bisect.hpp"
 #include "nadir/engine/problem.hpp"
 #include "nadir/engine/screen.hpp"
 #include "nadir/engine/worst.hpp"
@@ -93,6 +94,40 @@ TEST(StopFlag, EndsASimulationAndAScenarioFileLeavingNoFile) {
   fs::remove_all(dir);
   stop = false;
   EXPECT_GT(simulate(pb, 0, 0.1, &stop).trajectory.samples(), 0);
+}
+
+// The critical scenario's metrics run after the search (one simulation to the end: ~20 s of CPU
+// under CVODE on ieee39) polls the flag as every check does. A stop there keeps μ*_Q and the
+// search's bounds, gives no metrics and makes the status interrupted (exit 130 in the CLI).
+TEST(StopFlag, EndsTheCriticalScenariosMetricsRunKeepingTheSearch) {
+  ProblemOptions o;
+  o.case_name = "ieee9";
+  o.scenarios = 20;
+  o.horizon = 10.0;
+  const Problem pb = make_problem(o);
+  const BisectSummary done = bisect(pb, BisectOptions{});
+  ASSERT_EQ(done.status, BisectStatus::kOk);
+  ASSERT_TRUE(done.metrics);
+  o.integrator = Integrator::kCvode;  // the same summary described under CVODE: its per-sample poll
+  const Problem cvode = make_problem(o);
+  for (const Problem* p : {&pb, &cvode}) {
+    BisectSummary s = done;
+    s.metrics.reset();
+    std::atomic<bool> stop{true};
+    describe_critical_scenario(*p, s, &stop);
+    EXPECT_TRUE(s.metrics_interrupted);
+    EXPECT_FALSE(s.metrics);
+    EXPECT_EQ(s.status, BisectStatus::kInterrupted);
+    EXPECT_EQ(s.mu_star, done.mu_star);
+    EXPECT_EQ(s.eps_convex, done.eps_convex);
+    stop = false;  // the same call without the flag: the run completes
+    s = done;
+    s.metrics.reset();
+    describe_critical_scenario(*p, s, &stop);
+    EXPECT_FALSE(s.metrics_interrupted);
+    EXPECT_TRUE(s.metrics);
+    EXPECT_EQ(s.status, BisectStatus::kOk);
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // The report library: what the text and JSON say is what the engine's Summary holds, and the JSON
 // keeps the shapes documented in the README (non-finite numbers as strings, sorted keys for risk).
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -126,6 +127,57 @@ TEST(BisectReport, SolverFailuresAreCountedInTheTextAndWarnedOnce) {
   EXPECT_NE(text.find("solver: 2 simulation(s) diverged (NaN/Inf state) and 1 CVODE run(s) failed"),
             std::string::npos) << text;
   EXPECT_EQ(text.find("warning:"), std::string::npos) << text;
+}
+
+// Why the convex bound is withheld, in bisect()'s order: a break the refinement found is named
+// even when the audit passed, and a bound withheld because the run was interrupted after a passed
+// audit is never blamed on the audit (the text and the JSON give the same reason).
+TEST(BisectReport, TheConvexBoundsReasonNamesWhatWithheldIt) {
+  const engine::Problem pb = smib_problem();
+  const engine::BisectOptions bo;
+  engine::BisectSummary s = engine::bisect(pb, bo);
+  ASSERT_TRUE(s.eps_convex);
+  ASSERT_TRUE(s.audit.ran && s.audit.passed);
+  EXPECT_EQ(report::convex_assumption(s).rfind("assumes the feasible sets are intervals", 0), 0u);
+
+  s.eps_convex.reset();
+  s.status = engine::BisectStatus::kInterrupted;  // e.g. stopped in the run at μ* after the audit
+  EXPECT_EQ(report::convex_assumption(s), "withheld: the run was interrupted after the audit (no bound on trust)");
+  EXPECT_NE(report::bisect_text(pb, bo, s).find("convex bound withheld: the run was interrupted after the audit"),
+            std::string::npos);
+
+  s.breaks.push_back(engine::RefinementBreak{});
+  EXPECT_EQ(report::convex_assumption(s), "withheld: the refinement found a feasible set that is not an interval");
+  EXPECT_EQ(report::bisect_json(pb, bo, s)["risk"]["convex_assumption"].get<std::string>(),
+            report::convex_assumption(s));
+
+  s.breaks.clear();
+  s.audit.passed = false;
+  EXPECT_EQ(report::convex_assumption(s, "μ"),
+            "withheld: the audit found a break on the critical scenario (an infeasible μ below μ*), so the "
+            "feasible sets are not all intervals");
+}
+
+// A stop during the critical scenario's metrics run, after every round completed: the text says
+// the search finished (μ*_Q, not an upper bound over unchecked scenarios) and that the metrics
+// are not known; the JSON's metrics is {"status": "interrupted"}.
+TEST(BisectReport, AStopInTheMetricsRunKeepsTheAnswerAndSaysTheMetricsAreNotKnown) {
+  const engine::Problem pb = smib_problem();
+  const engine::BisectOptions bo;
+  engine::BisectSummary s = engine::bisect(pb, bo);
+  ASSERT_EQ(s.status, engine::BisectStatus::kOk);
+  std::atomic<bool> stop{true};
+  engine::describe_critical_scenario(pb, s, &stop);  // status kOk: the metrics run again, stopped
+  ASSERT_TRUE(s.metrics_interrupted);
+  const std::string text = report::bisect_text(pb, bo, s);
+  EXPECT_NE(text.find("INTERRUPTED after the search: μ*_Q = "), std::string::npos) << text;
+  EXPECT_NE(text.find("at μ*: not known (interrupted)"), std::string::npos) << text;
+  EXPECT_EQ(text.find("an upper bound"), std::string::npos) << text;
+  EXPECT_EQ(text.find("not Q = "), std::string::npos) << text;  // the risk is for all Q
+  const report::Json j = report::bisect_json(pb, bo, s);
+  EXPECT_EQ(j["status"].get<std::string>(), "interrupted");
+  EXPECT_EQ(j["metrics"]["status"].get<std::string>(), "interrupted");
+  EXPECT_EQ(j["mu_star"].get<double>(), s.mu_star);
 }
 
 }  // namespace

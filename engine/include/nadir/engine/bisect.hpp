@@ -156,6 +156,9 @@ struct BisectSummary {
   /// end, per generator); filled by describe_critical_scenario when status is kOk, empty otherwise.
   std::optional<DisturbanceSize> disturbance;
   std::optional<Metrics> metrics;
+  /// The stop flag cut the metrics run short: metrics stays empty and status is kInterrupted
+  /// (μ*_Q, the audit and the bounds of the completed search are kept).
+  bool metrics_interrupted = false;
   /// Scenarios 0 … checked−1 are those whose rounds completed (Q unless interrupted). After an
   /// interruption mu_star is their scenario solution μ*_checked, and every risk bound is for
   /// risk_Q = checked scenarios (risk_Q = 0: no statement; eps_nonconvex = 1).
@@ -204,7 +207,10 @@ BisectSummary bisect(const Problem& problem, const BisectOptions& options,
 /// Fills s.disturbance (MW) and s.metrics (per-generator frequency metrics) from the critical
 /// scenario of `problem` at s.mu_star, with one more simulation to the end; leaves them empty
 /// unless s.status is kOk with a critical scenario. bisect(Problem, …) and the shard merge call it.
-void describe_critical_scenario(const Problem& problem, BisectSummary& s);
+/// The simulation polls `stop` (as every check does); when it cuts the run short, s.metrics stays
+/// empty, s.metrics_interrupted is set and s.status becomes kInterrupted.
+void describe_critical_scenario(const Problem& problem, BisectSummary& s,
+                                const std::atomic<bool>* stop = nullptr);
 
 /// What a figure of a bisection shows: the critical scenario at μ*; without one (infeasible at
 /// μ = 0, not binding) scenario 0 at μ = 0 or at μ_max. Simulated again, to the end.

@@ -61,7 +61,8 @@ class MetricsAccumulator {
 inline constexpr double kRocofWindowSeconds = 0.5;
 
 /// Simulates one job to the end (Euler or CVODE, as the checker) and returns its metrics, the
-/// windowed RoCoF over kRocofWindowSeconds included.
+/// windowed RoCoF over kRocofWindowSeconds included. Polls the checker's stop flag
+/// (CheckOptions::stop) and throws core::Interrupted when it cut the run short.
 Metrics simulate_metrics(const Checker& checker, const sim::LaneJob& job);
 
 /// Metrics of a recorded trajectory (the same numbers as streaming it, windowed RoCoF included).

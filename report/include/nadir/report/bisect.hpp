@@ -23,8 +23,9 @@ struct BisectExtras {
 std::string risk_assumption(const engine::Problem& pb, const engine::BisectOptions& options);
 /// What the convex bound assumes, or why it is withheld (docs/method.md §6): "assumes the feasible
 /// sets are intervals [0, mu_i*] (exact for the linearised model); the audit found no break on the
-/// critical scenario".
-std::string convex_assumption(const engine::BisectSummary& s);
+/// critical scenario", or "withheld: " and the reason. `mu` spells μ ("mu" for the JSON, "μ" for
+/// the terminal).
+std::string convex_assumption(const engine::BisectSummary& s, const std::string& mu = "mu");
 /// The warning a run with diverged or failed simulations needs (each counted as a violation, so
 /// μ* may be lowered), or nothing when every simulation ran; the commands log it, so that it is
 /// on standard error and in the JSON `warnings` like every other warning.
