@@ -18,6 +18,7 @@
 
 #include "nadir/core/error.hpp"
 #include "nadir/engine/error.hpp"
+#include "nadir/engine/metrics.hpp"
 #include "nadir/engine/risk.hpp"
 #include "grid.hpp"
 #include "refiner.hpp"
@@ -94,10 +95,12 @@ using detail::Refiner;  // the refinements in progress (refiner.hpp)
 // falsifiers, at the bound known then (a level is one lane vector; such a round is 8 or more).
 constexpr long kRideAlong = 64;
 
+// `metrics` (may be null): set to the critical scenario's metrics at μ* when the audit's run of
+// it went to the end (describe_critical_scenario then needs no simulation of its own).
 BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptions& options,
                                const Checker* validation_checker, const std::atomic<bool>* stop,
                                const std::function<void(long, long, double)>& progress,
-                               const SharedBound* shared) {
+                               const SharedBound* shared, std::optional<Metrics>* metrics) {
   options.validate(Q);
   if (checker.source().count() < Q)
     throw InputError("the scenario set holds " + std::to_string(checker.source().count()) +
@@ -338,16 +341,26 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
                                             ? out.mu_star
                                             : out.mu_star * static_cast<double>(j) / options.audit_points});
     std::vector<CheckResult> res(jobs.size());
-    run(jobs, res);
-    for (std::size_t j = 0; j < jobs.size(); ++j) {
-      if (!res[j].feasible) out.audit.infeasible_mu.push_back(jobs[j].mu);
-      if (jobs[j].scenario == out.critical_scenario && jobs[j].mu == out.mu_star) critical_run = res[j];
+    // The run of (critical scenario, μ*) also feeds the critical scenario's metrics.
+    std::size_t at_mu_star = 0;
+    while (jobs[at_mu_star].scenario != out.critical_scenario || jobs[at_mu_star].mu != out.mu_star)
+      ++at_mu_star;
+    std::optional<MetricsAccumulator> acc;
+    if (metrics) {
+      acc.emplace(ch.model(), ch.options().euler.dt);
+      acc->set_rocof_window(kRocofWindowSeconds);
     }
+    counters += ch.check(jobs, res, MetricsTap{at_mu_star, acc ? &*acc : nullptr});
+    for (std::size_t j = 0; j < jobs.size(); ++j)
+      if (!res[j].feasible) out.audit.infeasible_mu.push_back(jobs[j].mu);
+    critical_run = res[at_mu_star];
     out.audit.passed = out.audit.infeasible_mu.empty();
     if (stopped()) {  // an audit cut short proves nothing: no convex bound
       out.audit = AuditResult{};
       critical_run.reset();
       interrupted = true;
+    } else if (acc && critical_run->ok() && critical_run->samples == ch.options().euler.steps + 1) {
+      *metrics = acc->metrics();
     }
   }
 
@@ -433,13 +446,36 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
   return out;
 }
 
+// describe_critical_scenario, with the metrics the audit already gave (if any): the same
+// simulation of the critical scenario at μ* to the end, so the same numbers.
+void describe(const Problem& problem, BisectSummary& s, std::optional<Metrics> known,
+              const std::atomic<bool>* stop) {
+  if (s.status != BisectStatus::kOk || s.critical_scenario < 0) return;
+  s.disturbance = disturbance_size(problem, s.critical_scenario, s.mu_star);
+  if (known) {
+    s.metrics = std::move(known);
+    return;
+  }
+  CheckOptions co = problem.check;
+  co.stop = stop;  // one run to the end: ~20 s of CPU under CVODE on ieee39, so it polls too
+  const Checker checker(problem.build.model, *problem.program, *problem.scenarios, co);
+  try {
+    s.metrics = simulate_metrics(checker, sim::LaneJob{s.critical_scenario, s.mu_star});
+  } catch (const core::Interrupted&) {
+    s.metrics.reset();
+    s.metrics_interrupted = true;
+    s.status = BisectStatus::kInterrupted;
+  }
+}
+
 }  // namespace
 
 BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& options,
                      const Checker* validation_checker, const std::atomic<bool>* stop,
                      const std::function<void(long, long, double)>& progress, const SharedBound* shared) {
   const auto t0 = std::chrono::steady_clock::now();
-  BisectSummary out = bisect_scenarios(checker, Q, options, validation_checker, stop, progress, shared);
+  BisectSummary out =
+      bisect_scenarios(checker, Q, options, validation_checker, stop, progress, shared, nullptr);
   out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
@@ -453,24 +489,17 @@ BisectSummary bisect(const Problem& problem, const BisectOptions& options, const
     vsrc = make_validation_scenarios(problem, options.validation_scenarios);
     vchecker = std::make_unique<Checker>(problem.build.model, *problem.program, *vsrc, problem.check);
   }
-  BisectSummary s = bisect(*checker, problem.Q, options, vchecker.get(), stop, progress);
-  describe_critical_scenario(problem, s, stop);
+  std::optional<Metrics> metrics;  // from the audit's run of the critical scenario at μ*
+  const auto t0 = std::chrono::steady_clock::now();
+  BisectSummary s = bisect_scenarios(*checker, problem.Q, options, vchecker.get(), stop, progress,
+                                     nullptr, &metrics);
+  s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  describe(problem, s, std::move(metrics), stop);
   return s;
 }
 
 void describe_critical_scenario(const Problem& problem, BisectSummary& s, const std::atomic<bool>* stop) {
-  if (s.status != BisectStatus::kOk || s.critical_scenario < 0) return;
-  CheckOptions co = problem.check;
-  co.stop = stop;  // one run to the end: ~20 s of CPU under CVODE on ieee39, so it polls too
-  const Checker checker(problem.build.model, *problem.program, *problem.scenarios, co);
-  s.disturbance = disturbance_size(problem, s.critical_scenario, s.mu_star);
-  try {
-    s.metrics = simulate_metrics(checker, sim::LaneJob{s.critical_scenario, s.mu_star});
-  } catch (const core::Interrupted&) {
-    s.metrics.reset();
-    s.metrics_interrupted = true;
-    s.status = BisectStatus::kInterrupted;
-  }
+  describe(problem, s, std::nullopt, stop);
 }
 
 CriticalResponse critical_response(const Problem& problem, const BisectSummary& s, const BisectOptions& options,

@@ -132,30 +132,40 @@ namespace {
 class MonitorObserver final : public sim::StepObserver {
  public:
   MonitorObserver(MonitorPool& pool, double eps, bool early_stop, const std::atomic<bool>* stop,
-                  std::span<CheckResult> results)
+                  std::span<CheckResult> results, const MetricsTap& tap, int m)
       : pool_(pool), held_(pool.take()), mon_(*held_), eps_(eps), early_stop_(early_stop), stop_(stop),
-        results_(results) {}
+        results_(results), tap_(tap), m_(m) {}
   ~MonitorObserver() override { pool_.give(std::move(held_)); }
   MonitorObserver(const MonitorObserver&) = delete;
   MonitorObserver& operator=(const MonitorObserver&) = delete;
   // The monitor runs on the simulator's padded lanes (SampleBlock::lanes), so its loops stay
   // whole vectors too; only lanes below `active` are ever asked for a verdict.
   void begin_block(long first_job, std::span<const sim::LaneJob> jobs) override {
-    (void)first_job;
     mon_.reset(sim::padded_lanes(static_cast<int>(jobs.size())));
+    const long t = static_cast<long>(tap_.job) - first_job;
+    tap_lane_ = tap_.acc && t >= 0 && t < static_cast<long>(jobs.size()) ? static_cast<int>(t) : -1;
   }
-  void on_sample(const sim::SampleBlock& b) override { mon_.push(b.signals, b.stride, b.lanes); }
+  void on_sample(const sim::SampleBlock& b) override {
+    mon_.push(b.signals, b.stride, b.lanes);
+    if (tap_lane_ >= 0)
+      tap_.acc->push(b.k, b.signals + tap_lane_, b.signals + m_ * b.stride + tap_lane_, b.stride);
+  }
   bool lane_decided(int lane) const override {
     return (early_stop_ && mon_.decided(lane, eps_)) || stopped();
   }
   void end_lane(int lane, long job, sim::LaneEnd how, long samples) override {
+    if (lane == tap_lane_) tap_lane_ = -1;
     results_[job] = verdict_of(mon_, lane, eps_, how, samples);
     if (how == sim::LaneEnd::kCompleted && results_[job].feasible)
       results_[job].subformula_rho = mon_.subformula_values(lane);
     if (how == sim::LaneEnd::kDecided && !(early_stop_ && mon_.decided(lane, eps_)))
       results_[job].status = CheckStatus::kInterrupted;  // ended by the stop flag, not by its verdict
   }
-  void move_lane(int src, int dst) override { mon_.move_lane(src, dst); }
+  // The block moves its last lane into the slot of one that ended (run_block's remove_lane).
+  void move_lane(int src, int dst) override {
+    mon_.move_lane(src, dst);
+    if (src == tap_lane_) tap_lane_ = dst;
+  }
   void finish(int active) override { mon_.finish(sim::padded_lanes(active)); }
 
  private:
@@ -167,6 +177,9 @@ class MonitorObserver final : public sim::StepObserver {
   bool early_stop_;
   const std::atomic<bool>* stop_;
   std::span<CheckResult> results_;
+  MetricsTap tap_;
+  int m_;
+  int tap_lane_ = -1;  // the lane of the current block holding jobs[tap_.job], if any
 };
 
 // Turns CVODE's samples x_k into the monitor's signals. rocof_k needs f_{k+1}, so sample k is
@@ -388,6 +401,11 @@ Checker::~Checker() = default;
 
 CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
                              std::span<CheckResult> results) const {
+  return check(jobs, results, MetricsTap{});
+}
+
+CheckCounters Checker::check(std::span<const sim::LaneJob> jobs, std::span<CheckResult> results,
+                             const MetricsTap& tap) const {
   CheckCounters counters;
   if (jobs.empty()) return counters;
   if (results.size() < jobs.size())
@@ -395,7 +413,7 @@ CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
   if (lanes_) {
     const sim::EulerCounters c = lanes_->run(source_, jobs, [&] {
       return std::make_unique<MonitorObserver>(*monitors_, options_.eps, options_.early_stop, options_.stop,
-                                               results);
+                                               results, tap, model_.m);
     });
     counters.simulations = c.lanes;
     counters.scenario_steps = c.lane_steps;
@@ -410,6 +428,7 @@ CheckCounters Checker::check(std::span<const sim::LaneJob> jobs,
       wk.integrator = std::make_unique<sim::CvodeIntegrator>(model_, options_.cvode);
       wk.lane = std::make_unique<CvodeLane>(model_, program_);
     }
+    wk.lane->set_metrics(tap.acc && j == tap.job ? tap.acc : nullptr);
     results[j] = run_cvode(wk, *this, jobs[j], options_.early_stop, nullptr);
   });
   counters.simulations = static_cast<long long>(jobs.size());

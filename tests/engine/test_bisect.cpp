@@ -19,6 +19,7 @@
 #include "nadir/engine/bisect.hpp"
 #include "nadir/engine/check.hpp"
 #include "nadir/engine/error.hpp"
+#include "nadir/engine/metrics.hpp"
 #include "nadir/engine/problem.hpp"
 #include "nadir/engine/risk.hpp"
 #include "../../engine/src/refiner.hpp"  // the secant's estimate (internal)
@@ -381,6 +382,73 @@ TEST(Bisect, RiskCarriesSupportSizeOneAndConvexBoundAfterAudit) {
   const sim::LaneJob job{s.critical_scenario, s.mu_star + s.grid_step};
   checker->check(std::span<const sim::LaneJob>(&job, 1), std::span<CheckResult>(&above, 1));
   EXPECT_FALSE(above.feasible);
+}
+
+void expect_same_metrics(const Metrics& a, const Metrics& b, const std::string& what) {
+  EXPECT_EQ(a.dt, b.dt) << what;
+  EXPECT_EQ(a.samples, b.samples) << what;
+  EXPECT_EQ(a.rocof_window_s, b.rocof_window_s) << what;
+  ASSERT_EQ(a.per_generator.size(), b.per_generator.size()) << what;
+  for (std::size_t g = 0; g < a.per_generator.size(); ++g) {
+    const GeneratorMetrics &x = a.per_generator[g], &y = b.per_generator[g];
+    EXPECT_EQ(x.bus, y.bus) << what;
+    EXPECT_EQ(x.nadir_hz, y.nadir_hz) << what << " generator " << g;
+    EXPECT_EQ(x.t_nadir, y.t_nadir) << what << " generator " << g;
+    EXPECT_EQ(x.zenith_hz, y.zenith_hz) << what << " generator " << g;
+    EXPECT_EQ(x.t_zenith, y.t_zenith) << what << " generator " << g;
+    EXPECT_EQ(x.max_abs_rocof, y.max_abs_rocof) << what << " generator " << g;
+    EXPECT_EQ(x.t_max_abs_rocof, y.t_max_abs_rocof) << what << " generator " << g;
+    EXPECT_EQ(x.f_end_hz, y.f_end_hz) << what << " generator " << g;
+    EXPECT_EQ(x.max_abs_rocof_window, y.max_abs_rocof_window) << what << " generator " << g;
+    EXPECT_EQ(x.t_max_abs_rocof_window, y.t_max_abs_rocof_window) << what << " generator " << g;
+  }
+}
+
+// A check's metrics tap gives the numbers of a simulation of that job alone, wherever the job
+// sits in its block: here beside lanes whose verdicts come early, so that the block moves its
+// last lane into their slots (run_block's remove_lane) while the tapped one runs on.
+TEST(Check, AMetricsTapGivesTheMetricsOfTheJobSimulatedAlone) {
+  struct Run {
+    const char* kase;
+    Integrator integrator;
+  };
+  for (const Run run : {Run{"ieee9", Integrator::kEuler}, Run{"ieee9", Integrator::kExpEuler},
+                        Run{"smib", Integrator::kCvode}}) {
+    const Integrator integrator = run.integrator;
+    Problem pb = make(run.kase, 30.0, 40);
+    pb.check.integrator = integrator;
+    const auto checker = pb.make_checker();
+    std::vector<sim::LaneJob> jobs;
+    // μ = 5 p.u. breaks the spec within a few samples, μ = 0.3 meets it to the end.
+    for (long i = 0; i < 20; ++i) jobs.push_back({i, i % 3 == 0 ? 0.3 : 5.0});
+    for (const std::size_t tap : {std::size_t{0}, std::size_t{9}, std::size_t{18}}) {
+      MetricsAccumulator acc(pb.build.model, pb.check.euler.dt);
+      acc.set_rocof_window(kRocofWindowSeconds);
+      std::vector<CheckResult> res(jobs.size());
+      checker->check(jobs, res, MetricsTap{tap, &acc});
+      const std::string what =
+          std::string(run.kase) + " " + to_string(integrator) + " job " + std::to_string(tap);
+      ASSERT_EQ(res[tap].samples, pb.check.euler.steps + 1) << what;  // μ = 0.3 runs to the end
+      EXPECT_FALSE(res[tap + 1].feasible) << what;                    // and its neighbour does not
+      expect_same_metrics(acc.metrics(), simulate_metrics(*checker, jobs[tap]), what);
+    }
+  }
+}
+
+// bisect(Problem) takes the critical scenario's metrics from the audit's run of it at μ*; they
+// are those of a simulation of their own, and without an audit that simulation gives them.
+TEST(Bisect, TheCriticalScenariosMetricsAreThoseOfItsOwnSimulation) {
+  const Problem pb = make("ieee9", 60.0, 60);
+  for (const int audit_points : {50, 0}) {
+    BisectOptions bo;
+    bo.audit_points = audit_points;
+    const BisectSummary s = bisect(pb, bo);
+    ASSERT_EQ(s.status, BisectStatus::kOk);
+    ASSERT_TRUE(s.metrics.has_value());
+    const auto checker = pb.make_checker();
+    expect_same_metrics(*s.metrics, simulate_metrics(*checker, {s.critical_scenario, s.mu_star}),
+                        "audit points " + std::to_string(audit_points));
+  }
 }
 
 TEST(Bisect, DiscardKeepsTheRPlusFirstSmallestAndCurveIsMonotone) {

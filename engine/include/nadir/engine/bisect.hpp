@@ -199,7 +199,8 @@ BisectSummary bisect(const Checker& checker, long Q, const BisectOptions& option
 
 /// The same on a problem: scenarios 0 … Q−1 of its scenario set and, with options.validation_scenarios = M,
 /// M fresh scenarios of another random stream (make_validation_scenarios); then the critical
-/// scenario's disturbance size and metrics at μ* (one more simulation to the end).
+/// scenario's disturbance size and metrics at μ* (streamed from the audit's run of it at μ*, or,
+/// without an audit or when that run stopped early, one more simulation to the end).
 BisectSummary bisect(const Problem& problem, const BisectOptions& options,
                      const std::atomic<bool>* stop = nullptr,
                      const std::function<void(long done, long total, double mu_hat)>& progress = {});

@@ -101,6 +101,16 @@ struct CheckCounters {
 };
 
 class MonitorPool;  // check.cpp: the STL monitors a Checker keeps for its workers
+class MetricsAccumulator;  // metrics.hpp
+
+/// One job of a check whose samples also stream into a metrics accumulator, as
+/// simulate_metrics would feed it (the same samples, bit for bit: lanes do not depend on their
+/// block). The accumulator holds a whole run only when that job's check ran all N + 1 samples
+/// (CheckResult::samples; a verdict certain earlier stops it, as any other job).
+struct MetricsTap {
+  std::size_t job = 0;                 ///< index into the check's jobs
+  MetricsAccumulator* acc = nullptr;   ///< null: no tap
+};
 
 /// Runs checks for one problem (model, spec program, scenarios). Immutable; thread-safe calls.
 /// The STL monitors of the Euler workers are kept between calls (a refinement makes hundreds of
@@ -114,6 +124,10 @@ class Checker {
 
   /// results[j] = verdict of jobs[j]. Parallel (oneTBB); identical for any thread count.
   CheckCounters check(std::span<const sim::LaneJob> jobs, std::span<CheckResult> results) const;
+  /// The same, also streaming jobs[tap.job]'s samples into tap.acc (the audit's run of the
+  /// critical scenario at μ* gives its metrics this way, without a simulation of its own).
+  CheckCounters check(std::span<const sim::LaneJob> jobs, std::span<CheckResult> results,
+                      const MetricsTap& tap) const;
 
   const CheckOptions& options() const { return options_; }
   const sim::LureModel& model() const { return model_; }
