@@ -25,6 +25,18 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(NADIR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NADIR_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Unity build: each target compiled as a few translation units of up to 8 source files (CMake's
+# UNITY_BUILD), so the headers every file includes (Eigen, nlohmann-json, gtest, pybind11) are
+# parsed, and their inline templates compiled, once per batch instead of once per file. For
+# builds from scratch (scripts/test.sh and scripts/sanitize.sh turn it on: CI builds everything
+# once); OFF by default, since a developer's incremental build then recompiles a whole batch for
+# one edited file. The code is the same either way (file-local names are distinct across each
+# target's files, which unity builds require).
+option(NADIR_UNITY_BUILD "Compile each target in unity batches (builds from scratch, CI)" OFF)
+if(NADIR_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 set(NADIR_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,undefined' or 'thread'")
 
 if(NADIR_SANITIZE)

@@ -8,7 +8,7 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
-  g++ cmake make git ca-certificates \
+  g++ cmake make ninja-build git ca-certificates \
   libeigen3-dev libsundials-dev libsuitesparse-dev libtbb-dev libspdlog-dev \
   libgtest-dev libgmock-dev googletest libbenchmark-dev libcli11-dev nlohmann-json3-dev \
   libssl-dev librsvg2-bin chromium \

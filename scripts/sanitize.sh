@@ -19,6 +19,8 @@ STAGE="${1:-all}"
 # No Python module: an instrumented extension would need the sanitizer runtime preloaded into the
 # interpreter; the module's code paths are the libraries', which these stages check directly.
 common=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DNADIR_BUILD_BENCH=OFF -DNADIR_PYTHON=OFF)
+# A new build folder (a clean clone, CI): Ninja and unity batches (scripts/new_build_opts.sh).
+source scripts/new_build_opts.sh
 
 stage_time() { echo "== $1: $(( $(date +%s) - $2 )) s"; }
 
@@ -30,10 +32,13 @@ stage_time() { echo "== $1: $(( $(date +%s) - $2 )) s"; }
 # (26 s → 14.5 s for tests/sim/test_case_io.cpp), which CI's 30 minutes could not afford.
 run_asan() {
   local t0; t0=$(date +%s)
-  cmake -S . -B build-asan "${common[@]}" -DNADIR_SANITIZE=address,undefined \
+  local opts; mapfile -t opts < <(new_build_opts build-asan)
+  cmake -S . -B build-asan "${opts[@]}" "${common[@]}" -DNADIR_SANITIZE=address,undefined \
         "-DCMAKE_CXX_FLAGS=-fno-sanitize-recover=all -fno-sanitize=null,alignment,object-size"
-  cmake --build build-asan -j"$JOBS" --target nadir nadir_stl_tests nadir_sim_tests nadir_engine_tests \
-        nadir_apps_tests nadir_plot_tests nadir_stl_slow nadir_sim_slow
+  # Every test program with `unit` tests (a program not built leaves only an unlabelled
+  # <program>_NOT_BUILT placeholder, which `-L unit` would skip without a word), and the fuzz tests' programs.
+  cmake --build build-asan -j"$JOBS" --target nadir nadir_core_tests nadir_stl_tests nadir_sim_tests \
+        nadir_engine_tests nadir_plot_tests nadir_report_tests nadir_apps_tests nadir_stl_slow nadir_sim_slow
   stage_time "asan build" "$t0"; t0=$(date +%s)
   # No detect_stack_use_after_return: ASan's fake stack frames are not aligned to 64 bytes
   # (llvm/llvm-project#152819, fixed in 2025, after the libsanitizer of GCC 12), so with
@@ -62,7 +67,8 @@ TSAN_TESTS='^(Concurrency\.|RandomScenarios\.Concurrent|CvodeIntegrator\.RunsAre
 
 run_tsan() {
   local t0; t0=$(date +%s)
-  cmake -S . -B build-tsan "${common[@]}" -DNADIR_SANITIZE=thread
+  local opts; mapfile -t opts < <(new_build_opts build-tsan)
+  cmake -S . -B build-tsan "${opts[@]}" "${common[@]}" -DNADIR_SANITIZE=thread
   cmake --build build-tsan -j"$JOBS" --target nadir_tsan_tests
   stage_time "tsan build" "$t0"; t0=$(date +%s)
   TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" \

@@ -6,7 +6,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 t0=$(date +%s)
 # NADIR_PYTHON=ON: the Python module and its pytest suite are required, never silently skipped.
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DNADIR_PYTHON=ON
+# A new build folder (a clean clone, CI): Ninja and unity batches (scripts/new_build_opts.sh).
+source scripts/new_build_opts.sh
+mapfile -t opts < <(new_build_opts build)
+cmake -S . -B build "${opts[@]}" -DCMAKE_BUILD_TYPE=Release -DNADIR_PYTHON=ON
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 echo "== release build and tests: $(( $(date +%s) - t0 )) s"

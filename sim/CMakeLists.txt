@@ -1,6 +1,13 @@
 # nadir::sim — network model, power flow, Lur'e form, scenarios, Euler and CVODE simulation.
 file(GLOB NADIR_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(nadir_sim ${NADIR_SIM_SOURCES})
+# Unity builds (NADIR_UNITY_BUILD, top-level CMakeLists.txt): these files define file-local
+# helpers under a name another file of this library also uses (num, fmt, kNaN, ...), so each is
+# compiled on its own.
+set_source_files_properties(src/exp_euler.cpp src/matpower.cpp src/model.cpp src/network.cpp
+  src/powerflow.cpp src/psse_case.cpp src/scenarios.cpp src/scenarios_array.cpp
+  src/scenarios_io.cpp src/sidecar.cpp src/step_advice.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 add_library(nadir::sim ALIAS nadir_sim)
 target_include_directories(nadir_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(nadir_sim

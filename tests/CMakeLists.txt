@@ -6,6 +6,17 @@ set(NADIR_TEST_ENV "NADIR_BIN=$<TARGET_FILE:nadir>;NADIR_SOURCE_DIR=${CMAKE_SOUR
 # on that file only, so that the other test files' flags, and their compiler-cache entries, stay.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_env.cpp PROPERTIES COMPILE_DEFINITIONS
                             "NADIR_DEFAULT_BIN=\"$<TARGET_FILE:nadir>\";NADIR_DEFAULT_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
+# Unity builds (NADIR_UNITY_BUILD, top-level CMakeLists.txt) batch each test program's files; these
+# define file-local helpers or constants under a name another file of the same program also uses
+# (kSignals, kDt, error_of, write_file, ...), so each is compiled on its own.
+set_source_files_properties(
+  stl/test_monitor.cpp stl/test_parser.cpp stl/test_presets.cpp
+  sim/test_cvode_cases.cpp sim/test_exp_euler.cpp sim/test_model.cpp sim/test_nominal_frequency.cpp
+  sim/test_output_file.cpp sim/test_profile_file.cpp sim/test_psse.cpp sim/test_psse_dyr.cpp
+  sim/test_scenarios.cpp sim/test_scenarios_io.cpp
+  engine/test_bisect_shard.cpp
+  apps/test_golden.cpp apps/test_reliability_cli.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 foreach(folder core stl sim engine plot report apps)
   foreach(kind unit slow)
     if(kind STREQUAL "unit")
@@ -61,9 +72,13 @@ if(NADIR_SANITIZE MATCHES "thread")
   add_executable(nadir_tsan_tests ${CMAKE_CURRENT_SOURCE_DIR}/engine/test_edge_cases_concurrency.cpp
                  ${CMAKE_CURRENT_SOURCE_DIR}/sim/test_cvode.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim/test_scenarios.cpp
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_env.cpp)
+  # Its files come from two folders and were never checked for colliding file-local names.
+  set_target_properties(nadir_tsan_tests PROPERTIES UNITY_BUILD OFF)
   target_include_directories(nadir_tsan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
   target_compile_definitions(nadir_tsan_tests PRIVATE NADIR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  target_link_libraries(nadir_tsan_tests PRIVATE nadir::report nadir::engine nadir::sim nadir::stl nadir::plot nadir::core GTest::gtest_main
+  # Only the libraries these files call (engine, sim, stl, core): report and plot would be
+  # compiled under TSan for nothing (no function of theirs runs in these tests).
+  target_link_libraries(nadir_tsan_tests PRIVATE nadir::engine nadir::sim nadir::stl nadir::core GTest::gtest_main
                         nlohmann_json::nlohmann_json TBB::tbb)
   gtest_discover_tests(nadir_tsan_tests PROPERTIES LABELS tsan DISCOVERY_TIMEOUT 60)
   file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/nadir_tsan_tests_env.cmake CONTENT
