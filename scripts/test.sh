@@ -13,7 +13,8 @@ cmake -S . -B build "${opts[@]}" -DCMAKE_BUILD_TYPE=Release -DNADIR_PYTHON=ON
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 echo "== release build and tests: $(( $(date +%s) - t0 )) s"
-# The sanitizer stages (docs/reliability.md; this whole script took 23 min 18 s on 2 cores); NADIR_SANITIZERS=0
+# The sanitizer stages (docs/reliability.md, "Timings": this whole script took 2714 s on 2 cores
+# from a clean clone at d4b0be9, before Ninja and unity builds; TBD(lead) after); NADIR_SANITIZERS=0
 # skips them for a quick local run.
 if [ "${NADIR_SANITIZERS:-1}" = "1" ]; then
   bash scripts/sanitize.sh all
