@@ -8,7 +8,8 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_env.cpp PROPERTIES 
                             "NADIR_DEFAULT_BIN=\"$<TARGET_FILE:nadir>\";NADIR_DEFAULT_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 # Unity builds (NADIR_UNITY_BUILD, top-level CMakeLists.txt) batch each test program's files; these
 # define file-local helpers or constants under a name another file of the same program also uses
-# (kSignals, kDt, error_of, write_file, ...), so each is compiled on its own.
+# (kSignals, kDt, kEps, error_of, expect_input_error, message_of, ...), so each is compiled on
+# its own.
 set_source_files_properties(
   stl/test_monitor.cpp stl/test_parser.cpp stl/test_presets.cpp
   sim/test_cvode_cases.cpp sim/test_exp_euler.cpp sim/test_model.cpp sim/test_nominal_frequency.cpp
