@@ -109,8 +109,12 @@ class HeldScenarios final : public sim::ScenarioSource {
       throw std::out_of_range("HeldScenarios::fill: range outside the scenario");
     for (long k = k0; k < k0 + len; ++k) {
       const std::span<double> row = out.subspan(static_cast<std::size_t>(k - k0) * c, c);
-      if (k == k0 || k % ratio_ == 0) base_->fill(i, k / ratio_, 1, row);
-      else std::copy_n(row.data() - c, c, row.data());
+      if (k == k0 || k % ratio_ == 0) {
+        base_->fill(i, k / ratio_, 1, row);
+      } else {
+        const std::span<const double> previous = out.subspan(static_cast<std::size_t>(k - k0 - 1) * c, c);
+        std::copy(previous.begin(), previous.end(), row.begin());
+      }
     }
   }
 
