@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <optional>
 #include <regex>
 #include <string>
 #include <vector>
@@ -33,6 +34,24 @@ std::string failure_message(const CLI::App* app, const CLI::Error& e) {
            " (is the flag repeated?): give it once\nRun with --help for more information.\n";
   return CLI::FailureMessage::simple(app, e);
 }
+
+// An empty value (`--json ''`, `--case=`, a stray '') is never a path, number or list: CLI11
+// would take it as "flag not given" for a string (`--json ''` wrote no JSON and exited 0) or as an
+// invisible unexpected argument. Refused here, before parsing, with the flag named.
+std::optional<std::string> empty_value_message(const std::vector<std::string>& args) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a.empty()) {
+      if (i > 0 && args[i - 1].size() > 1 && args[i - 1][0] == '-')
+        return "an empty argument ('') after " + args[i - 1] + ": give " + args[i - 1] +
+               " a value, or leave the flag out for its default";
+      return "argument " + std::to_string(i + 1) + " is empty (''): remove it";
+    }
+    if (a.rfind("--", 0) == 0 && a.size() > 3 && a.find('=') == a.size() - 1)
+      return a + ": the value is empty: give a value, or leave the flag out for its default";
+  }
+  return std::nullopt;
+}
 }  // namespace
 const std::vector<std::string>& raw_arguments() { return stored_command_line(); }
 void set_raw_arguments(std::vector<std::string> args) { stored_command_line() = std::move(args); }
@@ -63,6 +82,10 @@ int main(int argc, char** argv) {
   add(add_merge_command(app));
   for (auto& [sub, run] : commands) add_log_flags(sub);  // --log-level, --verbose, --quiet
 
+  if (const auto empty = empty_value_message(raw_arguments())) {
+    std::cerr << "nadir: usage error: " << *empty << "\nRun with --help for more information.\n";
+    return kExitUsage;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
