@@ -32,7 +32,7 @@ std::string failure_message(const CLI::App* app, const CLI::Error& e) {
   if (std::regex_match(what, m, at_most_one))
     return m[1].str() + ": takes one value but was given " + m[2].str() +
            " (is the flag repeated?): give it once\nRun with --help for more information.\n";
-  return CLI::FailureMessage::simple(app, e);
+  return shown_message(CLI::FailureMessage::simple(app, e));  // a huge quoted value stays readable
 }
 
 // An empty value (`--json ''`, `--case=`, a stray '') is never a path, number or list: CLI11

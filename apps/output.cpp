@@ -1,5 +1,7 @@
 #include "output.hpp"
 
+#include "errors.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -102,7 +104,7 @@ int with_json_on_error(const char* command, const std::string& json_path, const 
     nlohmann::ordered_json j;
     j["command"] = command;
     j["status"] = status;
-    j["error"] = what;
+    j["error"] = shown_message(what);
     j = with_logged_warnings(std::move(j));  // what was said before the error
     if (const std::string other = argument_naming(json_path); !other.empty()) {
       log_warning("the error report is not written to --json '" + json_path + "': it is the file of the argument '" +

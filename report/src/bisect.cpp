@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "nadir/core/format.hpp"
 #include "nadir/plot/figures.hpp"
 #include "nadir/plot/svg.hpp"
 #include "nadir/report/simulate.hpp"
@@ -13,7 +14,8 @@
 namespace nadir::report {
 
 std::string risk_assumption(const engine::Problem& pb, const engine::BisectOptions& bo) {
-  return "with confidence " + std::to_string(1.0 - bo.beta).substr(0, 6) + ", a disturbance drawn from " +
+  return "with confidence " + confidence_text(bo.beta, std::to_string(1.0 - bo.beta).substr(0, 6), "-") +
+         ", a disturbance drawn from " +
          distribution_text(pb) + ", scaled by mu*, breaks the spec with probability at most eps";
 }
 
@@ -100,7 +102,7 @@ void risk_text(std::ostream& out, const engine::Problem& pb, const engine::Bisec
     out << "\nrisk: no statement (no round of scenarios completed before the interruption)\n";
     return;
   }
-  out << "\nrisk, confidence 1 − β = " << 1.0 - bo.beta;
+  out << "\nrisk, confidence 1 − β = " << confidence_text(bo.beta, core::significant(1.0 - bo.beta));
   if (interrupted && s.risk_Q < pb.Q) out << ", for the " << s.risk_Q << " scenarios checked (not Q = " << pb.Q << ")";
   out << ":\n";
   out << "  ε = " << s.eps_nonconvex << "  non-convex bound of the paper (support size s* = " << s.support_size
@@ -128,7 +130,7 @@ void risk_text(std::ostream& out, const engine::Problem& pb, const engine::Bisec
     else
       out << " fresh scenarios";
     out << " violate the spec at μ* (rate " << s.validation.rate << ", Clopper–Pearson upper bound "
-        << s.validation.clopper_pearson_upper << " at confidence " << 1.0 - bo.beta << ")";
+        << s.validation.clopper_pearson_upper << " at confidence " << confidence_text(bo.beta, core::significant(1.0 - bo.beta)) << ")";
     if (s.validation.interrupted) out << " — interrupted: only the batches that completed";
     out << "\n";
   }
@@ -352,7 +354,7 @@ std::string bisect_svg(const engine::Problem& pb, const engine::BisectOptions& b
         << plot::format_number(s.eps_nonconvex, 4) << " (non-convex)";
     if (s.eps_convex)
       sub << ", ≤ " << plot::format_number(*s.eps_convex, 4) << " (convex: assumes interval feasible sets; audit found no break)";
-    sub << " with confidence " << plot::format_number(1.0 - bo.beta, 4);
+    sub << " with confidence " << confidence_text(bo.beta, plot::format_number(1.0 - bo.beta, 4));
   }
   b.critical.subtitle.insert(b.critical.subtitle.begin(), sub.str());
   b.mu_star = s.mu_star;

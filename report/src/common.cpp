@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iomanip>
 #include <sstream>
 
+#include "nadir/core/format.hpp"
 #include "nadir/version.hpp"
 
 namespace nadir::report {
@@ -263,6 +265,11 @@ std::string metrics_text(const engine::Metrics& m) {
   s << "  (|RoCoF|: largest forward difference over Δt = " << m.dt << " s; window: largest |f(t) − f(t − "
     << W << " s)|/" << W << " s, the rolling RoCoF of the grid codes)\n";
   return s.str();
+}
+
+std::string confidence_text(double beta, const std::string& shown, const std::string& minus) {
+  if (std::strtod(shown.c_str(), nullptr) < 1.0) return shown;
+  return "1 " + minus + " " + core::significant(beta, 3);
 }
 
 }  // namespace nadir::report

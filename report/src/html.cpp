@@ -69,7 +69,7 @@ void guarantee_paragraphs(Page& p, const engine::Problem& pb, const engine::Bise
     p.paragraph("No risk statement: " + (has_value(j, "/risk_note") ? str(j, "/risk_note") : std::string("none applies.")));
     return;
   }
-  std::string g = "Guarantee: with confidence 1 − β = " + html_escape(html::number_text(1.0 - bo.beta, 6)) +
+  std::string g = "Guarantee: with confidence 1 − β = " + html_escape(confidence_text(bo.beta, html::number_text(1.0 - bo.beta, 6))) +
                   ", a disturbance drawn from " + html_escape(distribution_text(pb)) +
                   " and scaled by μ*_Q breaks the spec with probability at most ε = " + p.n("/risk/eps_nonconvex", 6) +
                   " (the paper's non-convex bound, support size s* = " + p.n("/support_size", 6) +
@@ -275,7 +275,7 @@ std::string bisect_html(const engine::Problem& pb, const engine::BisectOptions& 
   Page p(title_of("bisect", pb), j);
   html::question(p, question_text(pb) + " Answered over Q = " + std::to_string(pb.Q) +
                         " sampled disturbances with the scenario-theory risk bound at confidence 1 − β = " +
-                        html::number_text(1.0 - bo.beta, 6) + ".");
+                        html_escape(confidence_text(bo.beta, html::number_text(1.0 - bo.beta, 6))) + ".");
   answer_section(p, pb, bo, s, j);
   binding_section(p, pb, bo, s, extras, critical, j);
   if (extras.worst) {

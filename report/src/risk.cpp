@@ -26,7 +26,7 @@ std::string risk_text(const engine::RiskSummary& s, std::optional<double> target
     out << "eps = " << g17(s.eps) << "\n"
         << "  " << kind << " bound, " << what << "\n";
   }
-  out << "  With confidence 1 - beta = " << g17(1.0 - s.beta)
+  out << "  With confidence 1 - beta = " << confidence_text(s.beta, g17(1.0 - s.beta), "-")
       << ", the probability that a fresh scenario violates the spec at the scenario "
          "solution is at most eps.\n"
       << "  Assumption: " << s.assumption << ".\n";

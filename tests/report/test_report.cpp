@@ -81,6 +81,22 @@ TEST(RiskReport, JsonHasTheSortedKeysOfAPlainJsonObject) {
   }
 }
 
+// A confidence is never printed as the certainty 1: where 1 − β rounds to 1 in the text's
+// precision (β = 1e-300), the text says "1 − 1e-300"; an ordinary β keeps its usual digits.
+TEST(RiskReport, AConfidenceThatRoundsToOneIsWrittenAsOneMinusBeta) {
+  engine::RiskOptions o;
+  o.Q = 1000;
+  o.beta = 1e-300;
+  const std::string tiny = report::risk_text(engine::evaluate_risk(o), std::nullopt);
+  EXPECT_NE(tiny.find("With confidence 1 - beta = 1 - 1e-300,"), std::string::npos) << tiny;
+  o.beta = 0.05;
+  const std::string usual = report::risk_text(engine::evaluate_risk(o), std::nullopt);
+  EXPECT_NE(usual.find("With confidence 1 - beta = 0.95,"), std::string::npos) << usual;
+  EXPECT_EQ(report::confidence_text(1e-9, "1"), "1 − 1e-09");
+  EXPECT_EQ(report::confidence_text(0.05, "0.95"), "0.95");
+  EXPECT_EQ(report::confidence_text(1e-7, "1.0000", "-"), "1 - 1e-07");
+}
+
 // smib over 10 s with 5 scenarios: a bisection in milliseconds.
 engine::Problem smib_problem() {
   engine::ProblemOptions o;

@@ -73,4 +73,9 @@ Json metrics_json(const engine::Metrics& m);
 /// and rolling window), f at the end; then a line defining both RoCoFs.
 std::string metrics_text(const engine::Metrics& m);
 
+/// The confidence 1 − β as `shown` (the caller's text of 1 − β in its own format), unless that
+/// text reads as the certainty 1 (β below its precision, e.g. --beta 1e-300): then "1 − β" with β
+/// itself ("1 − 1e-300"; `minus` is "−" for human text, "-" for the ASCII texts).
+std::string confidence_text(double beta, const std::string& shown, const std::string& minus = "−");
+
 }  // namespace nadir::report
