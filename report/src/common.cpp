@@ -256,11 +256,17 @@ std::string metrics_text(const engine::Metrics& m) {
   std::snprintf(line, sizeof line, "  %-6s %11s %8s %12s %15s %8s %15s %11s\n", "bus", "nadir (Hz)",
                 "t (s)", "zenith (Hz)", "|RoCoF| (Hz/s)", "t (s)", "window (Hz/s)", "f end (Hz)");
   s << line;
+  // Fixed decimals while a value fits its column; beyond 10^9 (a diverged run, μ = 1e308) 7
+  // significant digits, so that no row is cut short by the buffer or grows to 300 digits.
+  auto cell = [](double x, int decimals, int width) {
+    const std::string t = std::isfinite(x) && std::abs(x) < 1e9 ? core::fixed(x, decimals) : core::significant(x, 7);
+    return std::string(t.size() < static_cast<std::size_t>(width) ? width - t.size() : 0, ' ') + t;
+  };
   for (const auto& g : m.per_generator) {
-    std::snprintf(line, sizeof line, "  %-6d %11.6f %8.3f %12.6f %15.5f %8.3f %15.5f %11.6f\n", g.bus,
-                  g.nadir_hz, g.t_nadir, g.zenith_hz, g.max_abs_rocof, g.t_max_abs_rocof,
-                  g.max_abs_rocof_window.value_or(std::nan("")), g.f_end_hz);
-    s << line;
+    std::snprintf(line, sizeof line, "  %-6d", g.bus);
+    s << line << ' ' << cell(g.nadir_hz, 6, 11) << ' ' << cell(g.t_nadir, 3, 8) << ' ' << cell(g.zenith_hz, 6, 12) << ' '
+      << cell(g.max_abs_rocof, 5, 15) << ' ' << cell(g.t_max_abs_rocof, 3, 8) << ' '
+      << cell(g.max_abs_rocof_window.value_or(std::nan("")), 5, 15) << ' ' << cell(g.f_end_hz, 6, 11) << '\n';
   }
   s << "  (|RoCoF|: largest forward difference over Δt = " << m.dt << " s; window: largest |f(t) − f(t − "
     << W << " s)|/" << W << " s, the rolling RoCoF of the grid codes)\n";
