@@ -6,7 +6,9 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 
+#include "nadir/core/text_input.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/screen.hpp"
 #include "nadir/sim/case_io.hpp"
@@ -158,8 +160,9 @@ PointSet grid_points(const std::vector<VaryAxis>& axes) {
 }
 
 PointSet read_points_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("--points " + path + ": cannot open the file");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw InputError("--points " + path + ": cannot open the file");
+  std::istringstream in(core::read_text_input(file, path));  // bounded: never /dev/zero's endless line
   PointSet ps;
   bool header = false;
   long lineno = 0;

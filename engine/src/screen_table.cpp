@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "nadir/core/text_input.hpp"
 #include "nadir/core/format.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/screen.hpp"
@@ -36,9 +37,7 @@ bool is_builtin_preset(const std::string& spec) {
 std::string file_identity(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return "unreadable:" + path;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string bytes = ss.str();
+  const std::string bytes = core::read_text_input(in, path);
   return "fnv1a64:" + core::hex16(fnv1a64(bytes)) + " bytes:" + std::to_string(bytes.size());
 }
 
@@ -266,9 +265,7 @@ std::vector<std::string> split_csv(std::string_view line) {
 Table read_table(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read '" + path + "': no such file or not readable");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::string text = core::read_text_input(in, path);
   Table t;
   std::size_t pos = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;  // a UTF-8 byte-order mark
   long lineno = 0;

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "nadir/core/text_input.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/screen.hpp"
 #include "nadir/sim/json_text.hpp"
@@ -61,11 +62,10 @@ namespace {
 Json parse_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read bisect shard '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::string text = core::read_text_input(in, path);
   // The checked parser: a key given twice is an error naming key, path and line (nlohmann alone
   // would keep the last value), as for every other file nadir reads.
-  return sim::parse_checked_json(ss.str(), "bisect shard '" + path + "'");
+  return sim::parse_checked_json(text, "bisect shard '" + path + "'");
 }
 
 // The field `key` of object `j`, of the type T. InputError naming the file (`what`: "bisect
@@ -173,17 +173,16 @@ std::optional<long long> SharedBoundFile::read() const {
     if (!std::filesystem::exists(path_, ec)) return std::nullopt;  // no shard has written one yet
     throw InputError("--shared-bound '" + path_ + "': the file exists but cannot be read");
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::string text = core::read_text_input(in, path_);
   Json j;
   try {
-    j = Json::parse(ss.str());
+    j = Json::parse(text);
   } catch (const nlohmann::json::exception&) {
     throw InputError("--shared-bound '" + path_ + "' is not a nadir shared-bound file (not JSON): " +
                      "it is neither used nor overwritten; give a new path");
   }
   // Valid JSON: now with the checks nlohmann skips (a repeated key names key, path and line).
-  j = sim::parse_checked_json(ss.str(), "--shared-bound '" + path_ + "'");
+  j = sim::parse_checked_json(text, "--shared-bound '" + path_ + "'");
   if (!j.is_object() || !j.contains("kind") || j["kind"] != kSharedBoundKind)
     throw InputError("--shared-bound '" + path_ + "' is not a nadir shared-bound file (no \"kind\": \"" +
                      std::string(kSharedBoundKind) + "\"): it is neither used nor overwritten; give a new path");

@@ -11,6 +11,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "nadir/core/text_input.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/plot/requirements.hpp"
 #include "nadir/plot/svg.hpp"
@@ -39,7 +40,7 @@ std::string base64(const std::array<unsigned char, 32>& d) {
 std::string read_file(const std::string& path, const std::string& role) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw engine::InputError(role + " file '" + path + "' cannot be read for its digest");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return core::read_text_input(in, path);
 }
 
 bool is_builtin_case(const std::string& name) { return name.find('.') == std::string::npos && name.find('/') == std::string::npos; }

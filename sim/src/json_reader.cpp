@@ -1,6 +1,7 @@
 // Reading sim's JSON documents (json_reader.hpp).
 #include "json_reader.hpp"
 
+#include "nadir/core/text_input.hpp"
 #include "nadir/sim/json_text.hpp"
 
 #include <algorithm>
@@ -23,9 +24,7 @@ std::string describe(const json& v) {
 std::string read_file(const std::string& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(std::string("cannot read ") + what + " '" + path + "': " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return core::read_text_input(in, path);
 }
 
 namespace {

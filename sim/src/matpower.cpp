@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "nadir/core/text_input.hpp"
 #include "nadir/sim/case_io.hpp"
 #include "nadir/sim/error.hpp"
 
@@ -387,9 +388,7 @@ void need_status(const MatpowerFile& f, const MatpowerMatrix& m, std::size_t r, 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read MATPOWER case '" + path + "': " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return core::read_text_input(in, path);
 }
 
 }  // namespace

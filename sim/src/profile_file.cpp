@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "nadir/core/text_input.hpp"
 #include "nadir/sim/error.hpp"
 
 namespace nadir::sim {
@@ -159,9 +160,7 @@ ProfileFile parse_profile_file(std::string_view text, const std::string& path) {
 ProfileFile read_profile_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read profile file '" + path + "': " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_profile_file(ss.str(), path);
+  return parse_profile_file(core::read_text_input(in, path), path);
 }
 
 std::unique_ptr<ScenarioSource> make_profile_source(const ProfileFile& file, double dt, long steps,

@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "nadir/core/text_input.hpp"
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/psse.hpp"
 #include "psse_text.hpp"
@@ -43,9 +44,7 @@ std::string read_text(const std::string& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw InputError(std::string("cannot read ") + what + " '" + path + "': " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return core::read_text_input(in, path);
 }
 
 class Converter {

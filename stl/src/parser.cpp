@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "lexer.hpp"
+#include "nadir/core/text_input.hpp"
 #include "nadir/stl/error.hpp"
 #include "nadir/stl/spec.hpp"
 #include "spec_checks.hpp"
@@ -662,9 +663,7 @@ Spec load_spec(std::string_view name_or_path, const std::map<std::string, double
     throw InputError("no preset or readable spec file named '" + std::string(name_or_path) +
                      "' (presets: " + names + ")");
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_spec(ss.str(), name_or_path, overrides);
+  return parse_spec(core::read_text_input(in, name_or_path, kMaxSpecBytes), name_or_path, overrides);
 }
 
 }  // namespace nadir::stl

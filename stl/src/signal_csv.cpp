@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "nadir/core/text_input.hpp"
 #include "nadir/stl/error.hpp"
 #include "nadir/stl/signal_csv.hpp"
 
@@ -119,9 +120,7 @@ SignalTable parse_signal_csv(std::string_view text, std::string_view source_name
 SignalTable read_signal_csv(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read signal file '" + path + "'");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_signal_csv(ss.str(), path);
+  return parse_signal_csv(core::read_text_input(in, path), path);
 }
 
 double dt_from_time_column(const SignalTable& table, std::string_view source_name) {
