@@ -183,12 +183,15 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
     const std::size_t need = keep - 1;
     return best.size() > need ? best[need].first : grid.top;
   };
-  // The bound a round is checked at: this run's own, or one above a shared bound b when that is
-  // lower. A scenario feasible at b + 1 has T > b, so at least `keep` scenarios of the whole
-  // bisection (those behind b) come before it and it cannot be among the `keep` smallest; every
-  // scenario with T ≤ b, ties with b's own included, is refined as without the bound.
+  Refiner refiner(grid, options, zero, eps);
+  // The bound a round is checked at: this run's own — the keep-th smallest upper bound known on
+  // the kept thresholds, open refinements' hi − 1 included (Refiner::bound; the kept thresholds
+  // alone when none is open) — or one above a shared bound b when that is lower. A scenario
+  // feasible at b + 1 has T > b, so at least `keep` scenarios of the whole bisection (those
+  // behind b) come before it and it cannot be among the `keep` smallest; every scenario with
+  // T ≤ b, ties with b's own included, is refined as without the bound.
   auto round_index = [&]() -> long long {
-    long long hat = mu_hat_index();
+    long long hat = std::min(mu_hat_index(), refiner.bound(best, keep));
     if (shared == nullptr || !shared->read) return hat;
     const std::optional<long long> b = shared->read();
     if (b && (*b < 0 || *b >= grid.top))
@@ -210,7 +213,6 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
   bool interrupted = false;
   std::vector<long long> refined_at;  // the grid index of each entry of out.refined
 
-  Refiner refiner(grid, options, zero, eps);
   std::vector<sim::LaneJob> jobs;
   std::vector<CheckResult> res;
   // One check of `jobs`; false when the stop flag cut it short: its verdicts then mean nothing
@@ -235,7 +237,7 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
         }
       while (!refiner.idle() && !interrupted) {
         jobs.clear();
-        refiner.probes(nullptr, keep, jobs);
+        refiner.probes(nullptr, keep, jobs, options.refine_lanes);
         if (!check()) break;
         ++out.refinement_levels;
         refiner.update(res);
@@ -255,9 +257,12 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
     if (interrupted) out.mu_i.resize(static_cast<std::size_t>(out.checked));
   } else {
     // Rounds of sizes 1, 2, 4, … round_size, each checked at the bound of that moment; small
-    // rounds wait for the refinements before them (the bound drops fast), large ones are checked
+    // rounds wait for the refinements before them (the bound drops fast) until those are narrow
+    // (Refiner::tight: the bound is then close to where it will end), large ones are checked
     // beside the refinement levels of the earlier falsifiers (both cores busy while a level of a
-    // few lanes runs). The order of events depends only on results, never on threads.
+    // few lanes runs). A small round beside a level takes lanes from its probes, so that the two
+    // fill the level's refine_lanes (one lane vector per worker). The order of events depends
+    // only on results, never on threads.
     long start = 0, size = 1;
     auto collect = [&] {
       for (const auto& [sc, t] : refiner.take_finished()) {
@@ -270,14 +275,22 @@ BisectSummary bisect_scenarios(const Checker& checker, long Q, const BisectOptio
     };
     while (((start < Q) || !refiner.idle()) && !interrupted) {
       jobs.clear();
-      refiner.probes(&best, keep, jobs);
+      // (The plain octasection keeps the strictly sequential pass: its counts are the reference.)
+      const bool secant = options.refinement == Refinement::kSecant;
+      const bool small_beside =
+          secant && start < Q && size < kRideAlong && !refiner.idle() && refiner.tight();
+      const int lanes = options.refine_lanes - (small_beside ? static_cast<int>(size) : 0);
+      refiner.probes(&best, keep, jobs, std::max(0, lanes));
       collect();
       const std::size_t nprobe = jobs.size();
-      // (The plain octasection keeps the strictly sequential pass: its counts are the reference.)
-      const bool ride_along = options.refinement == Refinement::kSecant && size >= kRideAlong;
+      const bool ride_along = secant && (size >= kRideAlong || small_beside);
       const bool round = start < Q && (nprobe == 0 || ride_along);
       const long long hat = round ? round_index() : grid.top;
-      const long end = round ? std::min<long>(Q, start + size) : start;
+      // A large round beside probes leaves them room in its lanes (whole blocks of `size` lanes
+      // in all, so that both workers get the same number of blocks), taking at least half.
+      const long take = ride_along && size >= kRideAlong
+                            ? std::max<long>(size / 2, size - static_cast<long>(nprobe)) : size;
+      const long end = round ? std::min<long>(Q, start + take) : start;
       for (long i = start; i < end; ++i) jobs.push_back({i, grid.mu(hat)});
       if (jobs.empty()) continue;  // every open refinement was stopped
       if (!check()) break;  // neither this level nor this round counts

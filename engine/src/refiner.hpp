@@ -90,11 +90,34 @@ class Refiner {
 
   bool idle() const { return open_.empty(); }
 
-  // Appends one level's probes of every open bracket to `jobs`. With `kept` (the falsification
+  // True when every open bracket is narrow: its lo was found feasible (its check ran to the end)
+  // and hi − lo ≤ hi / kTightRatio. bound() is then within that ratio of thresholds the search
+  // keeps, so a round checked there finds few scenarios infeasible that the finished search
+  // would not have refined (not so while a bracket is as wide as the first scenario's, from
+  // [0, μ_max], or a new falsifier's [0, μ̂]).
+  bool tight() const {
+    for (const Open& o : open_)
+      if (o.b.lo <= 0 || (o.b.hi - o.b.lo) * kTightRatio > o.b.hi) return false;
+    return true;
+  }
+
+  // The keep-th smallest upper bound known on the kept thresholds: of the `kept` ones and hi − 1
+  // of every open bracket (T ≤ hi − 1); grid.top when fewer than `keep` are known. A scenario
+  // after all these that is feasible there cannot be among the `keep` smallest (T, scenario).
+  long long bound(const Kept& kept, std::size_t keep) {
+    bound_ = kept;
+    for (const Open& o : open_) bound_.emplace_back(o.b.hi - 1, o.b.scenario);
+    if (bound_.size() < keep) return grid_.top;
+    std::nth_element(bound_.begin(), bound_.begin() + static_cast<long>(keep - 1), bound_.end());
+    return bound_[keep - 1].first;
+  }
+
+  // Appends one level's probes of every open bracket to `jobs`, about `lanes` of them in all (at
+  // least 7 per bracket). With `kept` (the falsification
   // pass; not --all), a secant refinement first stops once its scenario cannot be among the
   // `keep` smallest thresholds: (lo, i) above the keep-th smallest of the upper bounds known on
   // (T, scenario) — kept thresholds and hi − 1 of every open bracket (T ≥ lo, T ≤ hi − 1).
-  void probes(const Kept* kept, std::size_t keep, std::vector<sim::LaneJob>& jobs) {
+  void probes(const Kept* kept, std::size_t keep, std::vector<sim::LaneJob>& jobs, int lanes) {
     if (kept && opt_.refinement == Refinement::kSecant && !open_.empty()) {
       bound_ = *kept;
       for (const Open& o : open_) bound_.emplace_back(o.b.hi - 1, o.b.scenario);
@@ -115,7 +138,7 @@ class Refiner {
     // Probes per scenario: at least 7; more when few scenarios share the level's lanes.
     const int k = opt_.refinement == Refinement::kOctasection
                       ? 7
-                      : std::max(7, opt_.refine_lanes / std::max(1, static_cast<int>(open_.size())));
+                      : std::max(7, lanes / std::max(1, static_cast<int>(open_.size())));
     for (Open& o : open_) {
       o.probes.clear();
       if (opt_.refinement == Refinement::kOctasection) octasection_probes(o.b, o.probes);
@@ -189,6 +212,7 @@ class Refiner {
         return;
       }
   }
+  static constexpr long long kTightRatio = 64;
   const Grid& grid_;
   const BisectOptions& opt_;
   const AtZero& zero_;

@@ -96,8 +96,11 @@ TEST(EdgeCases, IdenticalScenariosGiveTheCommonThresholdScenarioZeroAndOneRefine
   EXPECT_EQ(s.critical_scenario, 0);      // ties go to the smallest index
   EXPECT_EQ(s.support_size, 1);           // the argmin scenario, also with ties (README)
   EXPECT_DOUBLE_EQ(s.eps_nonconvex, eps_nonconvex(1, Q, 0.05));
-  // Checked at μ̂ = T(0) every later copy is feasible, so only the first is ever refined.
-  EXPECT_EQ(s.refinements, 1);
+  // Checked at μ̂ = T(0) every later copy is feasible. Only round 2 is checked before T(0) is
+  // known: beside scenario 0's last level, once its bracket is narrow, at its hi − 1 > T(0), where
+  // both copies are infeasible; their brackets [0, hi − 1] are not narrow, so no later round rides
+  // along, and every later round is checked at T(0): 1 + 2 refinements.
+  EXPECT_EQ(s.refinements, 3);
   EXPECT_TRUE(s.audit.ran);
   EXPECT_TRUE(s.audit.passed);
 

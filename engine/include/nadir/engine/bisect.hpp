@@ -33,9 +33,10 @@
 // probes of all of them at once; with the secant refinement a scenario whose bracket lies above
 // the (r+1)-th smallest threshold known stops there, its T cannot matter); μ̂ is the (r+1)-th
 // smallest T found so far (r = discarded scenarios, 0 by default). A round of fewer than 64
-// scenarios waits for the refinements before it; a larger round is checked beside their next
-// level (at the bound known before that level), so that both cores work while a level of a few
-// lanes runs. A scenario feasible at a bound is feasible below it when its feasible set is an
+// scenarios waits for the refinements before it until every open bracket is narrow; a larger
+// round is checked beside their next level (taking fewer scenarios by the level's probes, at
+// least half), so that both cores work while a level of a few lanes runs. A round beside a level
+// is checked at the (r+1)-th smallest of the kept thresholds and the open brackets' hi − 1. A scenario feasible at a bound is feasible below it when its feasible set is an
 // interval, which is what the whole pass relies on. The rounds, their sizes, the grid and the
 // order of events depend only on results, never on thread count or simulator batch size, so
 // every number of the result is independent of them.
