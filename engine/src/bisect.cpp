@@ -14,9 +14,8 @@
 #include <span>
 #include <utility>
 
-#include <unistd.h>
-
 #include "nadir/core/error.hpp"
+#include "nadir/core/memory.hpp"
 #include "nadir/engine/error.hpp"
 #include "nadir/engine/metrics.hpp"
 #include "nadir/engine/risk.hpp"
@@ -72,9 +71,8 @@ void BisectOptions::validate(long Q) const {
 }
 
 void require_memory(double bytes, const std::string& what, const std::string& hint) {
-  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
-  if (pages <= 0 || page <= 0) return;  // unknown: let the allocation decide
-  const double have = static_cast<double>(pages) * static_cast<double>(page);
+  const double have = static_cast<double>(core::physical_memory_bytes());
+  if (have <= 0.0) return;  // unknown: let the allocation decide
   if (bytes > have) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "%.3g GB, more than this machine's %.3g GB of memory", bytes / 1e9,

@@ -108,8 +108,7 @@ void risk_text(std::ostream& out, const engine::Problem& pb, const engine::Bisec
   out << "  ε = " << s.eps_nonconvex << "  non-convex bound of the paper (support size s* = " << s.support_size
       << "): holds whatever the shape of the feasible sets\n";
   if (s.eps_convex)
-    out << "  ε = " << *s.eps_convex << "  one-variable convex bound: assumes the feasible sets are intervals "
-        << "[0, μ_i*] (exact for the linearised model); the audit found no break on the critical scenario\n";
+    out << "  ε = " << *s.eps_convex << "  one-variable convex bound: " << convex_assumption(s, "μ") << "\n";
   else
     out << "  convex bound " << convex_assumption(s, "μ") << "\n";
   out << "  i.e. " << risk_assumption(pb, bo) << "\n";

@@ -6,6 +6,7 @@
 
 #include "html_page.hpp"
 #include "nadir/plot/figures.hpp"
+#include "nadir/report/bisect.hpp"
 #include "nadir/report/compare.hpp"
 #include "nadir/report/simulate.hpp"
 #include "nadir/report/worst.hpp"
@@ -75,9 +76,8 @@ void guarantee_paragraphs(Page& p, const engine::Problem& pb, const engine::Bise
                   " (the paper's non-convex bound, support size s* = " + p.n("/support_size", 6) +
                   "; it holds whatever the shape of the feasible sets)";
   if (s.eps_convex)
-    g += ", and at most ε = " + p.n("/risk/eps_convex", 6) +
-         " by the one-variable convex bound, which assumes the feasible sets are intervals [0, μ_i*] (exact for the "
-         "linearised model); the audit found no break on the critical scenario";
+    g += ", and at most ε = " + p.n("/risk/eps_convex", 6) + " by the one-variable convex bound, which " +
+         html_escape(convex_assumption(s, "μ"));
   p.paragraph_html(g + ". Assumption: the disturbances the system meets are drawn independently from that distribution.");
   if (s.audit.ran)
     p.paragraph_html("Audit: " + p.n("/audit/points", 6) + " points in (0, μ*] on the critical scenario: " +

@@ -26,6 +26,7 @@
 #include <unistd.h>
 
 #include "value_scan.hpp"
+#include "nadir/core/memory.hpp"
 #include "nadir/core/text_input.hpp"
 #include "nadir/sim/error.hpp"
 #include "nadir/sim/output_file.hpp"
@@ -542,8 +543,7 @@ std::unique_ptr<ScenarioSource> read_scenarios_file(const std::string& path, int
   // The text and its values are both held: at most half the machine's memory, and the scenario
   // file cap (an endless /dev/urandom or pipe is refused there, a binary at its first NUL byte).
   std::size_t limit = static_cast<std::size_t>(kMaxScenarioFileBytes);
-  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
-  if (pages > 0 && page > 0) limit = std::min(limit, static_cast<std::size_t>(pages) * static_cast<std::size_t>(page) / 2);
+  if (const std::size_t memory = core::physical_memory_bytes(); memory > 0) limit = std::min(limit, memory / 2);
   std::string text = core::read_text_input(in, path, limit);
   return read_csv(path, std::move(text), channels, steps, allow_unbounded);
 }
