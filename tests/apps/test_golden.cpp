@@ -317,26 +317,48 @@ std::string run_example(const std::string& args_template, const fs::path& work) 
 
 // Two numbers agree when they differ by what rounding can explain. A result printed to 17
 // significant digits (round trip) may change in its last bit on another CPU (a fused multiply-add,
-// another summation order of a vectorised reduction): a relative change of ~1e-16 per operation,
-// amplified by the conditioning of the computation. 1e-9 relative leaves seven orders of magnitude
-// for that and still catches every change of a decision (another grid point of the bisection is
-// at least tol/μ_max ≈ 1e-4 relative away, another scenario or bus changes the text). Residuals
-// that are rounding noise themselves (a power-flow mismatch of 2e-14 p.u.) have no stable digits
-// at all: both below 1e-12 in magnitude agree.
-bool numbers_agree(double a, double b) {
+// another summation order of a vectorised reduction, another vector width: AVX2 against AVX-512): a
+// relative change of ~1e-16 per operation, amplified by the conditioning of the computation. 1e-9
+// relative leaves seven orders of magnitude for that and still catches every change of a decision
+// (another grid point of the bisection is at least tol/μ_max ≈ 1e-4 relative away, another
+// scenario or bus changes the text). A number that is a difference of much larger ones has only an
+// absolute accuracy: the robustness ρ at a threshold (≈ 5e-8 Hz, from frequencies of ~50 Hz) moved
+// by 1.4e-14 between an AVX2 and an AVX-512 host, and a power-flow mismatch of 2e-14 p.u. is
+// rounding noise with no stable digit. Outputs are in units where magnitudes stay below ~1e4 (MW,
+// Hz, rad, p.u., s), whose rounding is below 1e4 · 2.2e-16 ≈ 2e-12 per operation on the operands:
+// numbers within 1e-12 of each other agree.
+bool numbers_agree(double a, double b, double rel = 1e-9) {
   if (a == b) return true;
-  if (std::fabs(a) <= 1e-12 && std::fabs(b) <= 1e-12) return true;
-  return std::fabs(a - b) <= 1e-9 * std::max(std::fabs(a), std::fabs(b));
+  if (std::fabs(a - b) <= 1e-12) return true;
+  return std::fabs(a - b) <= rel * std::max(std::fabs(a), std::fabs(b));
+}
+
+// The relative tolerance of a number measured against CVODE's adaptive reference: the step
+// advice's probe errors of `nadir case` (JSON keys error, error_half, order, accurate_dt,
+// needed_dt; sim/src/step_advice.cpp). The reference (rtol 1e-10) carries a global error of ~1e-7
+// of the frequency deviation, and a last-bit change in the right-hand side changes CVODE's step
+// sequence and so that error's realisation: on MATPOWER case39 the probe error 6.2e-5 moved by
+// 6.2e-8 (1e-3 relative, the same shift in error and error_half: the reference's) and the fitted
+// order p = log2(error/error_half) by 1.5e-3 between an AVX2 and an AVX-512 host. A step derived
+// as probe_dt·(target/error)^(1/p) then moves by |Δ ln error|/p + ln(target/error)·|Δp|/p² ≈
+// 1e-3 + 5.1·1.5e-3 ≈ 0.9 %; 2 % is twice that. Every other number: 1e-9 (numbers_agree).
+double tolerance_after(const std::string& text_before) {
+  for (const char* key : {"\"error\": ", "\"error_half\": ", "\"order\": ", "\"accurate_dt\": ", "\"needed_dt\": "}) {
+    const std::size_t n = std::char_traits<char>::length(key);
+    if (text_before.size() >= n && text_before.compare(text_before.size() - n, n, key) == 0) return 2e-2;
+  }
+  return 1e-9;
 }
 
 // The texts equal when every number is replaced by a placeholder, and the numbers agree pairwise.
 bool texts_agree(const std::string& want, const std::string& got) {
   if (want == got) return true;
   static const std::regex number(R"re([-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)re");
-  auto split = [](const std::string& s, std::string& text, std::vector<double>& nums) {
+  auto split = [](const std::string& s, std::string& text, std::vector<double>& nums, std::vector<double>& tols) {
     std::size_t at = 0;
     for (std::sregex_iterator it(s.begin(), s.end(), number), end; it != end; ++it) {
       text.append(s, at, static_cast<std::size_t>(it->position()) - at);
+      tols.push_back(tolerance_after(text));
       text += '#';
       nums.push_back(std::strtod(it->str().c_str(), nullptr));
       at = static_cast<std::size_t>(it->position() + it->length());
@@ -344,12 +366,12 @@ bool texts_agree(const std::string& want, const std::string& got) {
     text.append(s, at, std::string::npos);
   };
   std::string tw, tg;
-  std::vector<double> nw, ng;
-  split(want, tw, nw);
-  split(got, tg, ng);
+  std::vector<double> nw, ng, rw, rg;
+  split(want, tw, nw, rw);
+  split(got, tg, ng, rg);
   if (tw != tg || nw.size() != ng.size()) return false;
   for (std::size_t i = 0; i < nw.size(); ++i)
-    if (!numbers_agree(nw[i], ng[i])) return false;
+    if (!numbers_agree(nw[i], ng[i], rw[i])) return false;
   return true;
 }
 
@@ -425,6 +447,13 @@ TEST(GoldenOutputs, NumbersAgreeToRoundingAndNothingElse) {
                           "\"euler_spectral_radius\": 0.9935092132235274,"));
   EXPECT_TRUE(texts_agree("--mu 0.13298211040403768", "--mu 0.13298211040403773"));
   EXPECT_TRUE(texts_agree("mismatch 2.02e-14 pu", "mismatch 1.75e-14 pu"));
+  // An AVX2 against an AVX-512 host (2026-12-18): ρ at a threshold, a difference of frequencies,
+  // keeps an absolute accuracy only; the step advice's errors follow CVODE's step sequence.
+  EXPECT_TRUE(texts_agree("\"binding_rho\": 5.338378628039209e-08,", "\"binding_rho\": 5.33838004912468e-08,"));
+  EXPECT_TRUE(texts_agree("\"error\": 6.200648552674953e-05,\n\"error_half\": 3.050970068218683e-05,\n"
+                          "\"order\": 1.0231510947983264,",
+                          "\"error\": 6.206878174753115e-05,\n\"error_half\": 3.0571995650741984e-05,\n"
+                          "\"order\": 1.0216570995344294,"));
   // ... every change a reader could see does not.
   EXPECT_FALSE(texts_agree("μ* = 0.1329821 p.u.", "μ* = 0.1329822 p.u."));
   EXPECT_FALSE(texts_agree("at generator bus 2", "at generator bus 1"));
@@ -432,6 +461,13 @@ TEST(GoldenOutputs, NumbersAgreeToRoundingAndNothingElse) {
   EXPECT_FALSE(texts_agree("ρ = 1", "ρ = -1"));
   EXPECT_FALSE(texts_agree("1 2", "1 2 3"));
   EXPECT_FALSE(texts_agree("status ok", "status bad"));
+  // The absolute allowance is for rounding, not for small values that changed ...
+  EXPECT_FALSE(texts_agree("\"binding_rho\": 5.3e-08,", "\"binding_rho\": 5.4e-08,"));
+  // ... and the step advice's 2 % only for its own keys: a 5 % change of its error is seen, and
+  // so is 0.2 % of any other number.
+  EXPECT_FALSE(texts_agree("\"error\": 6.2e-05,", "\"error\": 6.51e-05,"));
+  EXPECT_FALSE(texts_agree("\"max_error\": 6.2e-05,", "\"max_error\": 6.21e-05,"));
+  EXPECT_FALSE(texts_agree("\"rho\": 6.2e-05,", "\"rho\": 6.21e-05,"));
   EXPECT_EQ(rounded("x 0.99350921322352751 y 3"), rounded("x 0.99350921322352742 y 3"));
 }
 
