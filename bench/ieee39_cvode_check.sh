@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The CVODE side of issue 26's ieee39 target (docs/model.md "Which integrator"), as far as it is
 # affordable: CVODE on ieee39 with hold = Δt costs ≈ 200 internal steps per 5 ms sample
-# (docs/cvode.md "Cost on ieee39"), so `nadir compare` or a CVODE bisect on all 1000 scenarios is
-# out of reach here. What this script measures instead, one JSON object on standard output:
+# (docs/cvode.md "Cost on ieee39"), so a CVODE bisect on all 1000 scenarios takes CPU-hours
+# (bench/ieee39_cvode_bisect.sh runs it). This script is the quick spot check, one JSON object on
+# standard output:
 #   exp_euler  the study itself: exp-euler at Δt = 5 ms, horizon 60 s, Q = 1000 random scenarios
 #              (hold = Δt), every scenario's threshold μ_i (--all): μ*_Q, the critical scenario and
 #              the scenarios with the next-lowest thresholds;
